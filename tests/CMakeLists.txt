@@ -1,0 +1,39 @@
+include(GoogleTest)
+
+# --- Unit tests of mpm_module (no LIGGGHTS) -------------------------------------------------------
+add_executable(mpm_unit_tests unit/test_kernels.cpp)
+target_link_libraries(mpm_unit_tests PRIVATE mpm_module GTest::gtest_main liggghts_hybrid_warnings)
+set_target_properties(mpm_unit_tests PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+gtest_discover_tests(mpm_unit_tests TEST_PREFIX "unit." DISCOVERY_TIMEOUT 30)
+
+# --- liggghts-hybrid-testing: the plugin plus test-only styles -----------------------------------
+add_executable(liggghts-hybrid-testing plugin/testing_main.cpp plugin/fix_test_step_counter.cpp)
+set_target_properties(liggghts-hybrid-testing PROPERTIES CXX_STANDARD 14 CXX_STANDARD_REQUIRED ON
+  CXX_EXTENSIONS OFF RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+target_link_libraries(liggghts-hybrid-testing PRIVATE liggghts_hybrid liggghts_hybrid_warnings)
+
+# --- Deck, MPI and Python tests (pytest, one ctest entry per file) --------------------------------
+# Debian's interpreter: it is the one that sees python3-numpy/pytest/h5py from apt.
+set(LH_PYTHON /usr/bin/python3)
+set(LH_TEST_ENV
+  "LH_BUILD_DIR=${PROJECT_BINARY_DIR}"
+  "LH_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  "LH_STOCK_LIGGGHTS=${LIGGGHTS_EXECUTABLE}"
+  "LIGGGHTS_HYBRID_LIBRARY=${PROJECT_BINARY_DIR}/lib/libliggghts_hybrid.so"
+  "PYTHONPATH=${PROJECT_SOURCE_DIR}/python"
+  "PYTHONDONTWRITEBYTECODE=1")
+
+function(lh_pytest name file processors)
+  add_test(NAME ${name}
+    COMMAND ${LH_PYTHON} -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/python/${file}"
+    WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${LH_TEST_ENV}" PROCESSORS ${processors}
+    TIMEOUT 1200)
+endfunction()
+
+lh_pytest(python.beverloo_fit test_beverloo_fit.py 1)
+lh_pytest(deck.identity_with_stock test_identity.py 2)
+lh_pytest(deck.registration test_registration.py 2)
+lh_pytest(deck.bad_input test_bad_input.py 2)
+lh_pytest(deck.silo test_silo_deck.py 2)
+lh_pytest(python.ctypes_driver test_python_driver.py 2)
