@@ -1,8 +1,9 @@
 include(GoogleTest)
 
 # --- Unit tests of mpm_module (no LIGGGHTS) -------------------------------------------------------
-add_executable(mpm_unit_tests unit/test_kernels.cpp)
-target_link_libraries(mpm_unit_tests PRIVATE mpm_module GTest::gtest_main liggghts_hybrid_warnings)
+add_executable(mpm_unit_tests unit/test_kernels.cpp unit/test_constitutive.cpp unit/test_transfers.cpp
+  unit/mpi_gtest_main.cpp)
+target_link_libraries(mpm_unit_tests PRIVATE mpm_module GTest::gtest liggghts_hybrid_warnings)
 set_target_properties(mpm_unit_tests PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
 gtest_discover_tests(mpm_unit_tests TEST_PREFIX "unit." DISCOVERY_TIMEOUT 30)
 

@@ -1,0 +1,66 @@
+/// Grid boundary conditions: where a node lies inside a wall (signed distance <= 0), its velocity
+/// relative to the wall is made sticky, slip (no penetration) or Coulomb-frictional.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace mpm {
+
+enum class WallContact { Sticky, Slip, Coulomb };
+
+/// Geometry of a wall: signed distance, positive on the material's side, and its outward normal.
+class WallGeometry {
+ public:
+  virtual ~WallGeometry() = default;
+  /// Signed distance of x from the wall at rest; writes the unit normal pointing into the material.
+  virtual double distance(const Eigen::Vector3d &x, Eigen::Vector3d &normal) const = 0;
+};
+
+/// The half-space {(x - point) . normal <= 0} is wall; normal points into the material.
+class HalfSpace : public WallGeometry {
+ public:
+  HalfSpace(const Eigen::Vector3d &point, const Eigen::Vector3d &normal);
+  double distance(const Eigen::Vector3d &x, Eigen::Vector3d &normal) const override;
+
+ private:
+  Eigen::Vector3d point_, normal_;
+};
+
+/// Narrow-band signed distance of a closed or open triangle soup, sampled on its own grid (spacing
+/// `spacing`, band half-width `band`). Triangle winding gives the material side: counter-clockwise
+/// seen from the material. Outside the band the distance is +band (no constraint).
+class TriangleSoupDistance : public WallGeometry {
+ public:
+  /// vertices: 9 doubles per triangle (v0, v1, v2).
+  TriangleSoupDistance(const std::vector<double> &triangles, double spacing, double band);
+  double distance(const Eigen::Vector3d &x, Eigen::Vector3d &normal) const override;
+  std::size_t samples() const { return phi_.size(); }
+
+ private:
+  double sample(long i, long j, long k) const;
+  double spacing_, band_;
+  Eigen::Vector3d lo_;
+  long n_[3];
+  std::vector<float> phi_;  ///< +band where no triangle is within the band
+};
+
+/// A wall: geometry, contact law and a prescribed rigid translation velocity.
+struct Wall {
+  std::shared_ptr<const WallGeometry> geometry;
+  WallContact contact = WallContact::Slip;
+  double friction = 0.0;                               ///< Coulomb coefficient (contact Coulomb)
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< the wall moves as x(t) = x(0) + velocity t
+
+  /// Signed distance at time t (the geometry translated by velocity t).
+  double distance(const Eigen::Vector3d &x, double t, Eigen::Vector3d &normal) const {
+    return geometry->distance(x - velocity * t, normal);
+  }
+  /// Velocity v of a node inside the wall, made to obey the contact law.
+  Eigen::Vector3d constrain(const Eigen::Vector3d &v, const Eigen::Vector3d &normal) const;
+};
+
+}  // namespace mpm

@@ -1,0 +1,74 @@
+/// Continuum laws for dry granular media: Hencky elasticity and Drucker-Prager plasticity with an SVD
+/// return mapping (Klar et al. 2016), zero stress in tension, optional cohesion, hardening and volume
+/// correction (Tampubolon et al. 2017), and the exact inverse stress -> elastic state.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace mpm {
+
+using Mat3 = Eigen::Matrix3d;
+using Vec3 = Eigen::Vector3d;
+
+/// F = U diag(sigma) V^T with U, V proper rotations. sigma(2) may be negative for an inverted F.
+void svd3(const Mat3 &F, Mat3 &U, Vec3 &sigma, Mat3 &V);
+
+struct DruckerPragerParams {
+  double youngs = 0.0;               ///< Young's modulus E [Pa], > 0
+  double poisson = 0.3;              ///< Poisson's ratio nu, in (-1, 0.5)
+  double density = 0.0;              ///< continuum (bulk) density [kg/m^3], > 0
+  double friction_angle_deg = 30.0;  ///< internal friction angle phi [deg], in [0, 90); unused when hardening
+  double cohesion = 0.0;             ///< Mohr-Coulomb cohesion c [Pa], >= 0; the cone's apex is at c cot(phi)
+  bool hardening = false;            ///< phi(q) = h0 + (h1 q - h3) exp(-h2 q) [deg], q = accumulated plastic shear
+  double h0 = 35.0, h1 = 9.0, h2 = 0.2, h3 = 10.0;
+  bool volume_correction = false;    ///< Tampubolon et al. 2017: remembers volume gained at the cone tip
+
+  /// Throws ParameterError naming the first parameter out of range.
+  void validate() const;
+};
+
+/// Which branch of the return mapping applied.
+enum class ReturnCase { Elastic, Cone, Tip };
+
+class DruckerPrager {
+ public:
+  explicit DruckerPrager(const DruckerPragerParams &p);
+
+  const DruckerPragerParams &params() const { return p_; }
+  double mu() const { return mu_; }
+  double lambda() const { return lambda_; }
+  double bulk_modulus() const { return lambda_ + 2.0 * mu_ / 3.0; }
+  /// P-wave speed sqrt((lambda + 2 mu)/rho) [m/s].
+  double wave_speed() const;
+
+  /// Friction angle [deg] at hardening state q.
+  double friction_angle_deg(double q) const;
+  /// Klar et al.'s cone coefficient alpha = sqrt(2/3) 2 sin(phi) / (3 - sin(phi)).
+  double alpha(double q) const;
+
+  /// Hencky strain energy density per reference volume, psi = mu |eps|^2 + lambda/2 (tr eps)^2.
+  double energy(const Mat3 &F) const;
+  /// First Piola-Kirchhoff stress dpsi/dF.
+  Mat3 first_piola(const Mat3 &F) const;
+  /// Kirchhoff stress tau = P F^T = U (2 mu eps + lambda tr(eps) I) U^T.
+  Mat3 kirchhoff(const Mat3 &F) const;
+  /// Cauchy stress tau / det F.
+  Mat3 cauchy(const Mat3 &F) const;
+
+  /// Projects the elastic trial F onto the admissible set in place. q grows by the plastic shear
+  /// increment; vc is the volume-correction state (untouched unless volume_correction is on).
+  ReturnCase project(Mat3 &F, double &q, double &vc) const { return project(F, q, vc, nullptr); }
+  /// As project(), and writes the Kirchhoff stress of the projected F to *tau (one SVD for both).
+  ReturnCase project(Mat3 &F, double &q, double &vc, Mat3 *tau) const;
+
+  /// Inverse of the law: the symmetric elastic stretch whose Cauchy stress is sigma (after projecting
+  /// sigma onto the yield surface at hardening state q when it lies outside). *projected tells which.
+  Mat3 elastic_state_from_cauchy(const Mat3 &sigma, double q, bool *projected = nullptr) const;
+
+ private:
+  DruckerPragerParams p_;
+  double mu_, lambda_;
+};
+
+}  // namespace mpm

@@ -1,0 +1,112 @@
+/// Block-sparse background grid of one rank: nodes it owns plus a ghost layer, allocated only where
+/// material is. Node (i,j,k) (global indices) sits at origin + (i,j,k) h. A rank owns the nodes whose
+/// position lies in its half-open subdomain, so every node has exactly one owner.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "mpm/decomposition.h"
+
+namespace mpm {
+
+/// Per-node fields. The first cache line holds what particle-to-grid writes.
+struct GridNode {
+  double mass;
+  double momentum[3];
+  double force[3];
+  double pad0;
+  double velocity[3];      ///< after the grid update (and boundary conditions)
+  double velocity_old[3];  ///< momentum/mass before the update (FLIP increments)
+  double pad1[2];
+};
+
+class SparseGrid {
+ public:
+  static constexpr int kBlock = 4;  ///< nodes per block edge
+  static constexpr int kBlockNodes = kBlock * kBlock * kBlock;
+
+  /// origin and spacing h are global; ghost_nodes is the ghost layer width in nodes.
+  SparseGrid(const double origin[3], double h, int ghost_nodes);
+
+  /// (Re)defines the owned node range from the subdomain; drops every block. Call when it changes.
+  void set_subdomain(const Decomposition &dec);
+
+  double h() const { return h_; }
+  const double *origin() const { return origin_; }
+  int ghost_nodes() const { return ghost_; }
+  const std::array<int, 3> &owned_lo() const { return own_lo_; }  ///< first owned node index per axis
+  const std::array<int, 3> &owned_hi() const { return own_hi_; }  ///< one past the last owned
+  const std::array<int, 3> &box_lo() const { return box_lo_; }    ///< first node this rank may hold
+  const std::array<int, 3> &box_hi() const { return box_hi_; }
+
+  bool in_box(int i, int j, int k) const {
+    return i >= box_lo_[0] && i < box_hi_[0] && j >= box_lo_[1] && j < box_hi_[1] && k >= box_lo_[2] &&
+           k < box_hi_[2];
+  }
+  bool owns(int i, int j, int k) const {
+    return i >= own_lo_[0] && i < own_hi_[0] && j >= own_lo_[1] && j < own_hi_[1] && k >= own_lo_[2] &&
+           k < own_hi_[2];
+  }
+
+  /// Node at global index, allocating its block on first touch. The index must be in_box.
+  GridNode &touch(int i, int j, int k) {
+    const int li = i - box_lo_[0], lj = j - box_lo_[1], lk = k - box_lo_[2];
+    const std::size_t b = (static_cast<std::size_t>(li / kBlock) * nblk_[1] + lj / kBlock) * nblk_[2] + lk / kBlock;
+    int32_t id = table_[b];
+    if (id < 0) id = activate(b);
+    return blocks_[id][((li % kBlock) * kBlock + lj % kBlock) * kBlock + lk % kBlock];
+  }
+  /// Node at global index if its block exists, else nullptr.
+  const GridNode *find(int i, int j, int k) const;
+
+  /// Zeroes every active block and forgets them (keeps their memory for reuse).
+  void clear();
+
+  /// Calls f(i, j, k, node) for every node of every active block.
+  template <class F>
+  void for_each_node(F &&f) {
+    for (std::size_t a = 0; a < active_.size(); ++a) {
+      const std::array<int, 3> &c = active_origin_[a];
+      auto &blk = blocks_[active_ids_[a]];
+      int n = 0;
+      for (int x = 0; x < kBlock; ++x)
+        for (int y = 0; y < kBlock; ++y)
+          for (int z = 0; z < kBlock; ++z, ++n) f(c[0] + x, c[1] + y, c[2] + z, blk[n]);
+    }
+  }
+
+  std::size_t active_blocks() const { return active_.size(); }
+  std::size_t allocated_bytes() const;
+
+ private:
+  int32_t activate(std::size_t table_index);
+
+  double origin_[3];
+  double h_;
+  int ghost_;
+  std::array<int, 3> own_lo_{}, own_hi_{}, box_lo_{}, box_hi_{}, nblk_{};
+  std::vector<int32_t> table_;                        ///< dense over the box: block id or -1
+  std::vector<std::array<GridNode, kBlockNodes>> blocks_;  ///< pool; the first active_.size() are in use
+  std::vector<std::size_t> active_;                   ///< table index of each active block
+  std::vector<int32_t> active_ids_;
+  std::vector<std::array<int, 3>> active_origin_;     ///< global index of each active block's first node
+};
+
+/// Ghost exchange of a SparseGrid with the six face neighbours, in three sweeps.
+/// Reverse: ghost contributions (mass, momentum, force) are sent to and summed by their owners;
+/// forward: owners send (mass, velocity, velocity_old) of nodes that neighbours hold as ghosts.
+class GridExchange {
+ public:
+  explicit GridExchange(const Decomposition &dec) : dec_(dec) {}
+  void set_decomposition(const Decomposition &dec) { dec_ = dec; }
+  void reverse_sum(SparseGrid &grid);
+  void forward_copy(SparseGrid &grid);
+
+ private:
+  Decomposition dec_;
+  std::vector<double> send_, recv_;
+};
+
+}  // namespace mpm

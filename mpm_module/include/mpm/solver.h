@@ -1,0 +1,91 @@
+/// The MPM step as named stages, so that a coupler can act between them:
+///   particles_to_grid -> reverse_exchange -> grid_update -> apply_boundary_conditions ->
+///   forward_exchange -> grid_to_particles -> return_mapping -> advect
+/// step() runs them in that order. Everything a rank does is on its own points and grid nodes, with
+/// point-to-point ghost exchange; the only collective is the one-number reduction of stable_time_step.
+#pragma once
+
+#include <vector>
+
+#include "mpm/boundary.h"
+#include "mpm/constitutive.h"
+#include "mpm/decomposition.h"
+#include "mpm/grid.h"
+#include "mpm/particles.h"
+
+namespace mpm {
+
+enum class KernelType { QuadraticBSpline, Linear };
+enum class TransferScheme { APIC, PicFlip };
+
+struct SolverParams {
+  double origin[3] = {0, 0, 0};  ///< position of grid node (0,0,0) [m]; fix it, do not derive it from a moving box
+  double h = 0.0;                ///< grid spacing [m]
+  KernelType kernel = KernelType::QuadraticBSpline;
+  TransferScheme transfer = TransferScheme::APIC;
+  double flip_fraction = 0.95;   ///< PIC/FLIP blend: 0 = PIC, 1 = FLIP (PicFlip only)
+  double gravity[3] = {0, 0, 0}; ///< [m/s^2]
+  double cfl = 0.3;              ///< C in dt <= C h / (c + |v|max)
+  double migration_margin = 0.0; ///< how far outside its subdomain a point may be before it migrates [m]
+  bool plasticity = true;        ///< false: Hencky elasticity only (no return mapping)
+
+  void validate() const;
+};
+
+class Solver {
+ public:
+  Solver(const SolverParams &params, const DruckerPragerParams &material, const Decomposition &dec);
+
+  /// The subdomain changed (shrink-wrapped box, deformation): rebuilds the grid's index ranges.
+  void set_decomposition(const Decomposition &dec);
+  void add_wall(const Wall &wall) { walls_.push_back(wall); }
+  std::vector<Wall> &walls() { return walls_; }
+
+  /// Largest stable step over all ranks: cfl h / (c + |v|max). One MPI_Allreduce of one double.
+  double stable_time_step(const ParticleViews &p) const;
+  /// Throws TimeStepError when dt exceeds stable_time_step.
+  void check_time_step(double dt, const ParticleViews &p) const;
+
+  // ---- stages
+  /// Clears the grid, then scatters weighted mass, APIC (or PIC) momentum and internal force.
+  void particles_to_grid(const ParticleViews &p);
+  void reverse_exchange() { exchange_.reverse_sum(grid_); }
+  /// velocity_old = momentum/mass; velocity = velocity_old + dt (force/mass + g) on owned nodes.
+  void grid_update(double dt);
+  /// Wall constraints on owned nodes inside a wall at the current time.
+  void apply_boundary_conditions();
+  void forward_exchange() { exchange_.forward_copy(grid_); }
+  /// Gathers velocity (APIC or PIC/FLIP) and the affine matrix; trial elastic F = (I + dt grad v) F.
+  void grid_to_particles(ParticleViews &p, double dt);
+  /// Projects F onto the yield surface (when plasticity is on) and refreshes the Kirchhoff stress tau.
+  void return_mapping(ParticleViews &p);
+  /// x += dt v.
+  void advect(ParticleViews &p, double dt);
+
+  /// One full step; time advances by dt.
+  void step(ParticleViews &p, double dt);
+
+  double time() const { return time_; }
+  void set_time(double t) { time_ = t; }
+  SparseGrid &grid() { return grid_; }
+  const DruckerPrager &material() const { return material_; }
+  const SolverParams &params() const { return params_; }
+
+ private:
+  template <class K> void p2g(const ParticleViews &p);
+  template <class K> void g2p(ParticleViews &p, double dt);
+  void check_point_in_reach(const double x[3]) const;
+
+  SolverParams params_;
+  DruckerPrager material_;
+  Decomposition dec_;
+  SparseGrid grid_;
+  GridExchange exchange_;
+  std::vector<Wall> walls_;
+  double time_ = 0.0;
+};
+
+/// Number of ghost nodes a solver needs: kernel support plus the host's migration margin.
+int ghost_layer_nodes(KernelType kernel, double h, double migration_margin);
+
+}  // namespace mpm

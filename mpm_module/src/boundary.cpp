@@ -1,0 +1,148 @@
+#include "mpm/boundary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mpm/errors.h"
+
+namespace mpm {
+
+using Eigen::Vector3d;
+
+HalfSpace::HalfSpace(const Vector3d &point, const Vector3d &normal) : point_(point) {
+  const double n = normal.norm();
+  if (!(n > 0)) throw ParameterError("half-space normal length", n, "(0, inf)");
+  normal_ = normal / n;
+}
+
+double HalfSpace::distance(const Vector3d &x, Vector3d &normal) const {
+  normal = normal_;
+  return (x - point_).dot(normal_);
+}
+
+Vector3d Wall::constrain(const Vector3d &v, const Vector3d &n) const {
+  const Vector3d rel = v - velocity;
+  if (contact == WallContact::Sticky) return velocity;
+  const double vn = rel.dot(n);
+  if (vn >= 0.0) return v;  // separating: the wall does not pull
+  Vector3d vt = rel - vn * n;
+  if (contact == WallContact::Coulomb) {
+    const double vt_norm = vt.norm();
+    // The impulse that removes the approach speed |vn| allows friction to remove up to mu |vn|.
+    if (vt_norm <= friction * (-vn))
+      vt.setZero();
+    else
+      vt *= 1.0 - friction * (-vn) / vt_norm;
+  }
+  return velocity + vt;
+}
+
+// ------------------------------------------------------------------------------------------- triangles
+namespace {
+
+// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Vector3d closest_on_triangle(const Vector3d &p, const Vector3d &a, const Vector3d &b, const Vector3d &c) {
+  const Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+}  // namespace
+
+TriangleSoupDistance::TriangleSoupDistance(const std::vector<double> &tri, double spacing, double band)
+    : spacing_(spacing), band_(band) {
+  if (tri.empty() || tri.size() % 9 != 0)
+    throw ParameterError("triangle soup size (doubles)", static_cast<double>(tri.size()), "a positive multiple of 9");
+  if (!(spacing > 0)) throw ParameterError("distance-field spacing", spacing, "(0, inf)");
+  if (!(band >= spacing)) throw ParameterError("distance-field band", band, "[spacing, inf)");
+  Vector3d lo = Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
+  const std::size_t ntri = tri.size() / 9;
+  for (std::size_t t = 0; t < ntri; ++t)
+    for (int v = 0; v < 3; ++v) {
+      const Vector3d p(tri[9 * t + 3 * v], tri[9 * t + 3 * v + 1], tri[9 * t + 3 * v + 2]);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  lo_ = lo - Vector3d::Constant(band + spacing);
+  for (int d = 0; d < 3; ++d) n_[d] = static_cast<long>(std::ceil((hi[d] - lo[d] + 2 * (band + spacing)) / spacing)) + 1;
+  phi_.assign(static_cast<std::size_t>(n_[0] * n_[1] * n_[2]), static_cast<float>(band));
+  std::vector<float> unsigned_best(phi_.size(), std::numeric_limits<float>::max());
+
+  const long reach = static_cast<long>(std::ceil(band / spacing));
+  for (std::size_t t = 0; t < ntri; ++t) {
+    const Vector3d a(&tri[9 * t]), b(&tri[9 * t + 3]), c(&tri[9 * t + 6]);
+    Vector3d fn = (b - a).cross(c - a);
+    const double area2 = fn.norm();
+    if (area2 == 0) continue;  // degenerate triangle: no face
+    fn /= area2;
+    const Vector3d tlo = a.cwiseMin(b).cwiseMin(c), thi = a.cwiseMax(b).cwiseMax(c);
+    long i0[3], i1[3];
+    for (int d = 0; d < 3; ++d) {
+      i0[d] = std::max(0L, static_cast<long>(std::floor((tlo[d] - lo_[d]) / spacing)) - reach);
+      i1[d] = std::min(n_[d] - 1, static_cast<long>(std::ceil((thi[d] - lo_[d]) / spacing)) + reach);
+    }
+    for (long i = i0[0]; i <= i1[0]; ++i)
+      for (long j = i0[1]; j <= i1[1]; ++j)
+        for (long k = i0[2]; k <= i1[2]; ++k) {
+          const Vector3d p = lo_ + spacing * Vector3d(double(i), double(j), double(k));
+          const Vector3d q = closest_on_triangle(p, a, b, c);
+          const double dist = (p - q).norm();
+          if (dist > band) continue;
+          const std::size_t idx = static_cast<std::size_t>((i * n_[1] + j) * n_[2] + k);
+          if (dist < unsigned_best[idx]) {
+            unsigned_best[idx] = static_cast<float>(dist);
+            // Sign from the closest face's normal. Near an edge the offset p - q is not along a single
+            // face normal; the sign of the dot product is still that face's side.
+            const double side = (p - q).dot(fn);
+            phi_[idx] = static_cast<float>(side >= 0 ? dist : -dist);
+          }
+        }
+  }
+}
+
+double TriangleSoupDistance::sample(long i, long j, long k) const {
+  if (i < 0 || j < 0 || k < 0 || i >= n_[0] || j >= n_[1] || k >= n_[2]) return band_;
+  return phi_[static_cast<std::size_t>((i * n_[1] + j) * n_[2] + k)];
+}
+
+double TriangleSoupDistance::distance(const Vector3d &x, Vector3d &normal) const {
+  const Vector3d s = (x - lo_) / spacing_;
+  const long i = static_cast<long>(std::floor(s[0])), j = static_cast<long>(std::floor(s[1])),
+             k = static_cast<long>(std::floor(s[2]));
+  const double fx = s[0] - i, fy = s[1] - j, fz = s[2] - k;
+  double c[2][2][2];
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b)
+      for (int d = 0; d < 2; ++d) c[a][b][d] = sample(i + a, j + b, k + d);
+  auto lerp = [](double u, double v, double f) { return u + (v - u) * f; };
+  const double phi = lerp(lerp(lerp(c[0][0][0], c[0][0][1], fz), lerp(c[0][1][0], c[0][1][1], fz), fy),
+                          lerp(lerp(c[1][0][0], c[1][0][1], fz), lerp(c[1][1][0], c[1][1][1], fz), fy), fx);
+  // Gradient of the trilinear interpolant.
+  const double gx = lerp(lerp(c[1][0][0], c[1][0][1], fz), lerp(c[1][1][0], c[1][1][1], fz), fy) -
+                    lerp(lerp(c[0][0][0], c[0][0][1], fz), lerp(c[0][1][0], c[0][1][1], fz), fy);
+  const double gy = lerp(lerp(c[0][1][0], c[0][1][1], fz), lerp(c[1][1][0], c[1][1][1], fz), fx) -
+                    lerp(lerp(c[0][0][0], c[0][0][1], fz), lerp(c[1][0][0], c[1][0][1], fz), fx);
+  const double gz = lerp(lerp(c[0][0][1], c[0][1][1], fy), lerp(c[1][0][1], c[1][1][1], fy), fx) -
+                    lerp(lerp(c[0][0][0], c[0][1][0], fy), lerp(c[1][0][0], c[1][1][0], fy), fx);
+  normal = Vector3d(gx, gy, gz);
+  const double gn = normal.norm();
+  if (gn > 0) normal /= gn;
+  return phi;
+}
+
+}  // namespace mpm

@@ -1,0 +1,251 @@
+#include "mpm/constitutive.h"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <string>
+
+#include "mpm/errors.h"
+
+namespace mpm {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+// Smallest singular value kept when taking logs: an inverted or crushed point is clamped, not NaN.
+constexpr double kMinSigma = 1e-6;
+}  // namespace
+
+void svd3(const Mat3 &F, Mat3 &U, Vec3 &sigma, Mat3 &V) {
+  // Cyclic Jacobi on the symmetric F^T F gives V; the singular values are the lengths of the columns of
+  // F V (accurate even when small, unlike square roots of eigenvalues), and U follows by Gram-Schmidt.
+  Mat3 A = F.transpose() * F;
+  V.setIdentity();
+  const double scale = A.diagonal().cwiseAbs().maxCoeff();
+  for (int sweep = 0; sweep < 12; ++sweep) {
+    const double off = A(0, 1) * A(0, 1) + A(0, 2) * A(0, 2) + A(1, 2) * A(1, 2);
+    if (off <= 1e-34 * scale * scale || scale == 0.0) break;
+    for (int p = 0; p < 2; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        const double apq = A(p, q);
+        if (apq == 0.0) continue;
+        const double theta = (A(q, q) - A(p, p)) / (2.0 * apq);
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+        for (int k = 0; k < 3; ++k) {  // A <- J^T A J
+          const double akp = A(k, p), akq = A(k, q);
+          A(k, p) = c * akp - s * akq;
+          A(k, q) = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const double apk = A(p, k), aqk = A(q, k);
+          A(p, k) = c * apk - s * aqk;
+          A(q, k) = s * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const double vkp = V(k, p), vkq = V(k, q);
+          V(k, p) = c * vkp - s * vkq;
+          V(k, q) = s * vkp + c * vkq;
+        }
+      }
+  }
+  // Order by decreasing eigenvalue of F^T F.
+  int order[3] = {0, 1, 2};
+  if (A(order[0], order[0]) < A(order[1], order[1])) std::swap(order[0], order[1]);
+  if (A(order[1], order[1]) < A(order[2], order[2])) std::swap(order[1], order[2]);
+  if (A(order[0], order[0]) < A(order[1], order[1])) std::swap(order[0], order[1]);
+  Mat3 Vs;
+  for (int k = 0; k < 3; ++k) Vs.col(k) = V.col(order[k]);
+  if (Vs.determinant() < 0) Vs.col(2) *= -1.0;
+  V = Vs;
+  const Mat3 B = F * V;
+  Vec3 u0 = B.col(0);
+  double n0 = u0.norm();
+  if (n0 < 1e-300) {
+    U.setIdentity();
+    sigma.setZero();
+    return;
+  }
+  u0 /= n0;
+  Vec3 u1 = B.col(1) - u0.dot(B.col(1)) * u0;
+  double n1 = u1.norm();
+  if (n1 < 1e-14 * n0) {
+    // Rank one: any unit vector orthogonal to u0.
+    u1 = std::abs(u0(0)) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    u1 -= u0.dot(u1) * u0;
+    n1 = u1.norm();
+  }
+  u1 /= n1;
+  const Vec3 u2 = u0.cross(u1);
+  U.col(0) = u0;
+  U.col(1) = u1;
+  U.col(2) = u2;
+  sigma = Vec3(u0.dot(B.col(0)), u1.dot(B.col(1)), u2.dot(B.col(2)));
+}
+
+void DruckerPragerParams::validate() const {
+  if (!(youngs > 0) || !std::isfinite(youngs)) throw ParameterError("youngs", youngs, "(0, inf) Pa");
+  if (!(poisson > -1.0 && poisson < 0.5)) throw ParameterError("poisson", poisson, "(-1, 0.5)");
+  if (!(density > 0) || !std::isfinite(density)) throw ParameterError("density", density, "(0, inf) kg/m^3");
+  if (!hardening && !(friction_angle_deg >= 0.0 && friction_angle_deg < 90.0))
+    throw ParameterError("friction_angle", friction_angle_deg, "[0, 90) deg");
+  if (!(cohesion >= 0.0) || !std::isfinite(cohesion)) throw ParameterError("cohesion", cohesion, "[0, inf) Pa");
+  if (hardening) {
+    if (!(h0 >= 0.0 && h0 < 90.0)) throw ParameterError("h0", h0, "[0, 90) deg");
+    if (!(h2 >= 0.0)) throw ParameterError("h2", h2, "[0, inf)");
+    if (!(h3 >= 0.0 && h3 <= h0)) throw ParameterError("h3", h3, "[0, h0] deg");
+    if (!(h1 >= 0.0)) throw ParameterError("h1", h1, "[0, inf) deg");
+  }
+  if (cohesion > 0.0 && !hardening && friction_angle_deg == 0.0)
+    throw ParameterError("friction_angle", friction_angle_deg, "(0, 90) deg when cohesion > 0");
+}
+
+DruckerPrager::DruckerPrager(const DruckerPragerParams &p) : p_(p) {
+  p_.validate();
+  mu_ = p.youngs / (2.0 * (1.0 + p.poisson));
+  lambda_ = p.youngs * p.poisson / ((1.0 + p.poisson) * (1.0 - 2.0 * p.poisson));
+}
+
+double DruckerPrager::wave_speed() const { return std::sqrt((lambda_ + 2.0 * mu_) / p_.density); }
+
+double DruckerPrager::friction_angle_deg(double q) const {
+  if (!p_.hardening) return p_.friction_angle_deg;
+  return p_.h0 + (p_.h1 * q - p_.h3) * std::exp(-p_.h2 * q);
+}
+
+double DruckerPrager::alpha(double q) const {
+  const double s = std::sin(friction_angle_deg(q) * kPi / 180.0);
+  return std::sqrt(2.0 / 3.0) * 2.0 * s / (3.0 - s);
+}
+
+namespace {
+// Hencky strain of the singular values, clamped so that a crushed point stays finite.
+Vec3 log_strain(const Vec3 &sigma) {
+  return Vec3(std::log(std::max(sigma(0), kMinSigma)), std::log(std::max(sigma(1), kMinSigma)),
+              std::log(std::max(sigma(2), kMinSigma)));
+}
+}  // namespace
+
+double DruckerPrager::energy(const Mat3 &F) const {
+  Mat3 U, V;
+  Vec3 s;
+  svd3(F, U, s, V);
+  const Vec3 e = log_strain(s);
+  const double tr = e.sum();
+  return mu_ * e.squaredNorm() + 0.5 * lambda_ * tr * tr;
+}
+
+Mat3 DruckerPrager::first_piola(const Mat3 &F) const {
+  Mat3 U, V;
+  Vec3 s;
+  svd3(F, U, s, V);
+  const Vec3 e = log_strain(s);
+  const double tr = e.sum();
+  Vec3 p;
+  for (int k = 0; k < 3; ++k) p(k) = (2.0 * mu_ * e(k) + lambda_ * tr) / std::max(s(k), kMinSigma);
+  return U * p.asDiagonal() * V.transpose();
+}
+
+Mat3 DruckerPrager::kirchhoff(const Mat3 &F) const {
+  Mat3 U, V;
+  Vec3 s;
+  svd3(F, U, s, V);
+  const Vec3 e = log_strain(s);
+  const double tr = e.sum();
+  const Vec3 t = 2.0 * mu_ * e + Vec3::Constant(lambda_ * tr);
+  return U * t.asDiagonal() * U.transpose();
+}
+
+Mat3 DruckerPrager::cauchy(const Mat3 &F) const { return kirchhoff(F) / F.determinant(); }
+
+ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
+  Mat3 U, V;
+  Vec3 s;
+  svd3(F, U, s, V);
+  const Vec3 e_trial = log_strain(s);
+  Vec3 e = e_trial;
+  // Volume correction: volume gained at the tip earlier is given back before the state is judged.
+  if (p_.volume_correction) e.array() += vc / 3.0;
+  const double tr = e.sum();
+  const double alpha_q = alpha(q);
+  // Cone apex in trace of strain: tensile strength c cot(phi) over the bulk modulus.
+  double tr_apex = 0.0;
+  if (p_.cohesion > 0.0) {
+    const double tanphi = std::tan(friction_angle_deg(q) * kPi / 180.0);
+    tr_apex = (p_.cohesion / tanphi) / bulk_modulus();
+  }
+  const Vec3 dev = e - Vec3::Constant(tr / 3.0);
+  const double dev_norm = dev.norm();
+
+  ReturnCase result;
+  Vec3 e_new;
+  if (tr >= tr_apex) {
+    e_new = Vec3::Constant(tr_apex / 3.0);
+    q += (e - e_new).norm();
+    result = ReturnCase::Tip;
+  } else {
+    const double dgamma = dev_norm + (3.0 * lambda_ + 2.0 * mu_) / (2.0 * mu_) * (tr - tr_apex) * alpha_q;
+    if (dgamma <= 0.0) {
+      if (p_.volume_correction && vc != 0.0) {
+        // The shifted state is admissible: it becomes the elastic state and the correction is used up.
+        F = U * e.array().exp().matrix().asDiagonal() * V.transpose();
+        vc = 0.0;
+      }
+      if (tau) *tau = U * (2.0 * mu_ * e + Vec3::Constant(lambda_ * e.sum())).asDiagonal() * U.transpose();
+      return ReturnCase::Elastic;
+    }
+    e_new = e - dgamma / dev_norm * dev;
+    q += dgamma;
+    result = ReturnCase::Cone;
+  }
+  // Tampubolon et al. 2017: v_c += log det F_trial - log det F_new.
+  if (p_.volume_correction) vc += e_trial.sum() - e_new.sum();
+  F = U * e_new.array().exp().matrix().asDiagonal() * V.transpose();
+  if (tau) *tau = U * (2.0 * mu_ * e_new + Vec3::Constant(lambda_ * e_new.sum())).asDiagonal() * U.transpose();
+  return result;
+}
+
+Mat3 DruckerPrager::elastic_state_from_cauchy(const Mat3 &sigma_in, double q, bool *projected) const {
+  const Mat3 sigma = 0.5 * (sigma_in + sigma_in.transpose());
+  Eigen::SelfAdjointEigenSolver<Mat3> eig(sigma);
+  const Mat3 Q = eig.eigenvectors();
+  const Vec3 sc = eig.eigenvalues();
+  const double kappa = bulk_modulus();
+  // tau = J sigma with J = exp(tr eps) = exp(tr tau / (3 kappa)): solve ln J = J tr(sigma)/(3 kappa).
+  const double a = sc.sum() / (3.0 * kappa);
+  double J = 1.0;
+  if (a * std::exp(1.0) >= 1.0) {
+    J = std::exp(1.0);  // more tension than any elastic state can carry: the tip projection takes over
+  } else {
+    for (int it = 0; it < 50; ++it) {
+      const double g = std::log(J) - a * J;
+      const double dg = 1.0 / J - a;
+      const double step = g / dg;
+      J -= step;
+      if (J <= 0.0) J = 1e-12;
+      if (std::abs(step) < 1e-15 * J) break;
+    }
+  }
+  Vec3 t = J * sc;  // principal Kirchhoff stresses
+  double t_apex = 0.0;
+  if (p_.cohesion > 0.0) t_apex = p_.cohesion / std::tan(friction_angle_deg(q) * kPi / 180.0);
+  const double alpha_q = alpha(q);
+  const double tm = t.sum() / 3.0;
+  const Vec3 tdev = t - Vec3::Constant(tm);
+  // Klar's criterion in stress: 2 mu |dev eps| + 3 kappa alpha (tr eps - tr_apex) <= 0, i.e.
+  // |dev tau| + 3 alpha (tau_m - tau_apex) <= 0.
+  bool was_projected = false;
+  if (tm >= t_apex) {
+    t = Vec3::Constant(t_apex);
+    was_projected = true;
+  } else if (tdev.norm() + 3.0 * alpha_q * (tm - t_apex) > 0.0) {
+    const double radius = -3.0 * alpha_q * (tm - t_apex);
+    t = Vec3::Constant(tm) + (tdev.norm() > 0 ? radius / tdev.norm() : 0.0) * tdev;
+    was_projected = true;
+  }
+  if (projected) *projected = was_projected;
+  // Invert tau = 2 mu eps + lambda tr(eps) I in the principal frame.
+  const double tr_eps = t.sum() / (3.0 * kappa);
+  const Vec3 eps = (t - Vec3::Constant(lambda_ * tr_eps)) / (2.0 * mu_);
+  return Q * eps.array().exp().matrix().asDiagonal() * Q.transpose();
+}
+
+}  // namespace mpm

@@ -1,0 +1,200 @@
+#include "mpm/grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "mpm/errors.h"
+
+namespace mpm {
+
+SparseGrid::SparseGrid(const double origin[3], double h, int ghost_nodes) : h_(h), ghost_(ghost_nodes) {
+  for (int d = 0; d < 3; ++d) origin_[d] = origin[d];
+}
+
+void SparseGrid::set_subdomain(const Decomposition &dec) {
+  for (int d = 0; d < 3; ++d) {
+    // Owned: nodes with origin + i h in [sublo, subhi). A small tolerance keeps a node that lies on a
+    // shared face (up to round-off) with exactly one of the two ranks, as both compute the same value.
+    own_lo_[d] = static_cast<int>(std::ceil((dec.sublo[d] - origin_[d]) / h_ - 1e-9));
+    own_hi_[d] = static_cast<int>(std::ceil((dec.subhi[d] - origin_[d]) / h_ - 1e-9));
+    if (own_hi_[d] - own_lo_[d] < ghost_ && !(dec.at_lo[d] && dec.at_hi[d]))
+      throw DomainError("MPM grid: a subdomain is " + std::to_string(own_hi_[d] - own_lo_[d]) +
+                        " nodes wide along axis " + std::to_string(d) + ", fewer than the ghost layer (" +
+                        std::to_string(ghost_) + "): use fewer ranks along it or a finer grid");
+    box_lo_[d] = own_lo_[d] - ghost_;
+    box_hi_[d] = own_hi_[d] + ghost_;
+    // Nodes beyond a non-periodic outer face have no other owner: the outer rank owns them, so that
+    // no particle's mass or momentum is dropped at the box boundary.
+    if (dec.at_lo[d] && !dec.periodic[d]) own_lo_[d] = box_lo_[d];
+    if (dec.at_hi[d] && !dec.periodic[d]) own_hi_[d] = box_hi_[d];
+    nblk_[d] = (box_hi_[d] - box_lo_[d] + kBlock - 1) / kBlock;
+  }
+  table_.assign(static_cast<std::size_t>(nblk_[0]) * nblk_[1] * nblk_[2], -1);
+  active_.clear();
+  active_ids_.clear();
+  active_origin_.clear();
+}
+
+int32_t SparseGrid::activate(std::size_t b) {
+  const int32_t id = static_cast<int32_t>(active_.size());
+  if (blocks_.size() <= active_.size()) {
+    blocks_.emplace_back();
+    std::memset(static_cast<void *>(blocks_.back().data()), 0, sizeof(blocks_.back()));
+  }
+  table_[b] = id;
+  active_.push_back(b);
+  active_ids_.push_back(id);
+  const int bz = static_cast<int>(b % nblk_[2]);
+  const int by = static_cast<int>((b / nblk_[2]) % nblk_[1]);
+  const int bx = static_cast<int>(b / (static_cast<std::size_t>(nblk_[2]) * nblk_[1]));
+  active_origin_.push_back({box_lo_[0] + bx * kBlock, box_lo_[1] + by * kBlock, box_lo_[2] + bz * kBlock});
+  return id;
+}
+
+const GridNode *SparseGrid::find(int i, int j, int k) const {
+  if (!in_box(i, j, k)) return nullptr;
+  const int li = i - box_lo_[0], lj = j - box_lo_[1], lk = k - box_lo_[2];
+  const std::size_t b = (static_cast<std::size_t>(li / kBlock) * nblk_[1] + lj / kBlock) * nblk_[2] + lk / kBlock;
+  const int32_t id = table_[b];
+  if (id < 0) return nullptr;
+  return &blocks_[id][((li % kBlock) * kBlock + lj % kBlock) * kBlock + lk % kBlock];
+}
+
+void SparseGrid::clear() {
+  for (std::size_t a = 0; a < active_.size(); ++a) {
+    table_[active_[a]] = -1;
+    std::memset(static_cast<void *>(blocks_[active_ids_[a]].data()), 0, sizeof(blocks_[0]));
+  }
+  active_.clear();
+  active_ids_.clear();
+  active_origin_.clear();
+}
+
+std::size_t SparseGrid::allocated_bytes() const {
+  return blocks_.size() * sizeof(blocks_[0]) + table_.size() * sizeof(int32_t);
+}
+
+// ------------------------------------------------------------------------------------------------ exchange
+namespace {
+
+constexpr int kTagCount = 7301, kTagData = 7302;
+
+// Exchanges a buffer with the neighbour `to` while receiving from `from` (either may be MPI_PROC_NULL).
+void swap_buffers(MPI_Comm comm, int to, int from, const std::vector<double> &send, std::vector<double> &recv) {
+  long nsend = static_cast<long>(send.size()), nrecv = 0;
+  MPI_Sendrecv(&nsend, 1, MPI_LONG, to, kTagCount, &nrecv, 1, MPI_LONG, from, kTagCount, comm, MPI_STATUS_IGNORE);
+  if (from == MPI_PROC_NULL) nrecv = 0;
+  recv.resize(static_cast<std::size_t>(nrecv));
+  MPI_Sendrecv(send.data(), static_cast<int>(nsend), MPI_DOUBLE, to, kTagData, recv.data(),
+               static_cast<int>(nrecv), MPI_DOUBLE, from, kTagData, comm, MPI_STATUS_IGNORE);
+}
+
+// Number of grid nodes across the periodic box along d (periodic axes need boxlen = n h).
+int periodic_nodes(const Decomposition &dec, const SparseGrid &g, int d) {
+  const double n = (dec.boxhi[d] - dec.boxlo[d]) / g.h();
+  const int ni = static_cast<int>(std::lround(n));
+  if (std::abs(n - ni) > 1e-6)
+    throw DomainError("MPM grid: periodic axis " + std::to_string(d) + " has length " +
+                      std::to_string(dec.boxhi[d] - dec.boxlo[d]) + ", not a multiple of the grid spacing " +
+                      std::to_string(g.h()));
+  return ni;
+}
+
+}  // namespace
+
+// Sweep d sends the ghost slabs beyond the owned range along d. Ranges along axes already swept are
+// the owned ones (their ghosts were forwarded in an earlier sweep); along later axes the whole box,
+// so that corner contributions travel in two or three hops.
+void GridExchange::reverse_sum(SparseGrid &g) {
+  constexpr int kRec = 3 + 7;
+  for (int d = 0; d < 3; ++d) {
+    for (int side = 0; side < 2; ++side) {
+      const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
+      send_.clear();
+      // Index shift applied by the receiver when the slab crosses the periodic wrap.
+      int shift = 0;
+      if (dec_.periodic[d]) {
+        const bool crosses = side == 0 ? dec_.at_lo[d] : dec_.at_hi[d];
+        if (crosses) shift = (side == 0 ? 1 : -1) * periodic_nodes(dec_, g, d);
+      }
+      g.for_each_node([&](int i, int j, int k, GridNode &n) {
+        const int idx[3] = {i, j, k};
+        const bool in_slab = side == 0 ? idx[d] < g.owned_lo()[d] : idx[d] >= g.owned_hi()[d];
+        if (!in_slab) return;
+        for (int e = 0; e < d; ++e)
+          if (idx[e] < g.owned_lo()[e] || idx[e] >= g.owned_hi()[e]) return;
+        if (n.mass == 0.0 && n.force[0] == 0.0 && n.force[1] == 0.0 && n.force[2] == 0.0) return;
+        if (to != MPI_PROC_NULL) {
+          int s[3] = {i, j, k};
+          s[d] += shift;
+          send_.insert(send_.end(), {double(s[0]), double(s[1]), double(s[2]), n.mass, n.momentum[0], n.momentum[1],
+                                     n.momentum[2], n.force[0], n.force[1], n.force[2]});
+        }
+        // The ghost's contribution now belongs to its owner; the ghost copy is refreshed by forward_copy.
+        n.mass = 0.0;
+        n.momentum[0] = n.momentum[1] = n.momentum[2] = 0.0;
+        n.force[0] = n.force[1] = n.force[2] = 0.0;
+      });
+      swap_buffers(dec_.comm, to, from, send_, recv_);
+      for (std::size_t r = 0; r < recv_.size(); r += kRec) {
+        const int i = static_cast<int>(recv_[r]), j = static_cast<int>(recv_[r + 1]), k = static_cast<int>(recv_[r + 2]);
+        if (!g.in_box(i, j, k))
+          throw DomainError("MPM grid: a neighbour sent ghost data for a node outside this rank's box");
+        GridNode &n = g.touch(i, j, k);
+        n.mass += recv_[r + 3];
+        for (int c = 0; c < 3; ++c) {
+          n.momentum[c] += recv_[r + 4 + c];
+          n.force[c] += recv_[r + 7 + c];
+        }
+      }
+    }
+  }
+}
+
+// Reverse order of reverse_sum: sweep d sends owned-along-d nodes within the ghost width of the face,
+// including ghosts received along earlier-swept axes, so that corners are filled too.
+void GridExchange::forward_copy(SparseGrid &g) {
+  constexpr int kRec = 3 + 7;
+  const int w = g.ghost_nodes();
+  for (int d = 2; d >= 0; --d) {
+    for (int side = 0; side < 2; ++side) {
+      const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
+      send_.clear();
+      int shift = 0;
+      if (dec_.periodic[d]) {
+        const bool crosses = side == 0 ? dec_.at_lo[d] : dec_.at_hi[d];
+        if (crosses) shift = (side == 0 ? 1 : -1) * periodic_nodes(dec_, g, d);
+      }
+      if (to != MPI_PROC_NULL) {
+        g.for_each_node([&](int i, int j, int k, GridNode &n) {
+          const int idx[3] = {i, j, k};
+          if (idx[d] < g.owned_lo()[d] || idx[d] >= g.owned_hi()[d]) return;
+          const bool near = side == 0 ? idx[d] < g.owned_lo()[d] + w : idx[d] >= g.owned_hi()[d] - w;
+          if (!near) return;
+          for (int e = 0; e < d; ++e)
+            if (idx[e] < g.owned_lo()[e] || idx[e] >= g.owned_hi()[e]) return;
+          if (n.mass == 0.0) return;
+          int s[3] = {i, j, k};
+          s[d] += shift;
+          send_.insert(send_.end(), {double(s[0]), double(s[1]), double(s[2]), n.mass, n.velocity[0], n.velocity[1],
+                                     n.velocity[2], n.velocity_old[0], n.velocity_old[1], n.velocity_old[2]});
+        });
+      }
+      swap_buffers(dec_.comm, to, from, send_, recv_);
+      for (std::size_t r = 0; r < recv_.size(); r += kRec) {
+        const int i = static_cast<int>(recv_[r]), j = static_cast<int>(recv_[r + 1]), k = static_cast<int>(recv_[r + 2]);
+        if (!g.in_box(i, j, k)) continue;  // beyond this rank's ghost layer
+        GridNode &n = g.touch(i, j, k);
+        n.mass = recv_[r + 3];
+        for (int c = 0; c < 3; ++c) {
+          n.velocity[c] = recv_[r + 4 + c];
+          n.velocity_old[c] = recv_[r + 7 + c];
+        }
+      }
+    }
+  }
+}
+
+}  // namespace mpm

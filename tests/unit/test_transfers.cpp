@@ -1,0 +1,144 @@
+// Particle-grid transfers on one rank: conservation of mass, momentum and (APIC) angular momentum.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "mpm/errors.h"
+#include "mpm/solver.h"
+
+namespace {
+
+mpm::DruckerPragerParams material() {
+  mpm::DruckerPragerParams p;
+  p.youngs = 1e5;
+  p.poisson = 0.3;
+  p.density = 1000;
+  p.friction_angle_deg = 30;
+  return p;
+}
+
+mpm::Decomposition single_rank_box() {
+  const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  const bool per[3] = {false, false, false};
+  return mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+}
+
+struct Moments {
+  double mass = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
+};
+
+Moments grid_moments(mpm::Solver &s, bool use_velocity) {
+  Moments m;
+  const double h = s.params().h;
+  s.grid().for_each_node([&](int i, int j, int k, mpm::GridNode &n) {
+    if (n.mass <= 0) return;
+    const Eigen::Vector3d x(i * h, j * h, k * h);
+    const Eigen::Vector3d mom = use_velocity ? Eigen::Vector3d(n.mass * Eigen::Map<Eigen::Vector3d>(n.velocity))
+                                             : Eigen::Vector3d(Eigen::Map<Eigen::Vector3d>(n.momentum));
+    m.mass += n.mass;
+    m.p += mom;
+    m.L += x.cross(mom);
+  });
+  return m;
+}
+
+void fill_random(mpm::ParticleStore &store, std::mt19937 &rng, int n) {
+  std::uniform_real_distribution<double> pos(0.3, 0.7), vel(-1, 1), mass(0.5, 2);
+  for (int i = 0; i < n; ++i) {
+    const double x[3] = {pos(rng), pos(rng), pos(rng)}, v[3] = {vel(rng), vel(rng), vel(rng)};
+    store.add(x, v, mass(rng), 1e-4);
+  }
+}
+
+class TransferTest : public ::testing::TestWithParam<mpm::KernelType> {};
+
+// P2G conserves mass and linear momentum; G2P then P2G again keeps the grid's momentum (and, for
+// APIC with quadratic B-splines, its angular momentum) to round-off.
+TEST_P(TransferTest, RoundTripConservesMomenta) {
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  sp.kernel = GetParam();
+  sp.plasticity = false;
+  mpm::Solver solver(sp, material(), single_rank_box());
+  mpm::ParticleStore store;
+  std::mt19937 rng(21);
+  fill_random(store, rng, 500);
+  auto p = store.views();
+  double mass = 0;
+  Eigen::Vector3d mom = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < p.count; ++i) {
+    mass += *p.mass[i];
+    mom += *p.mass[i] * Eigen::Map<Eigen::Vector3d>(p.v[i]);
+  }
+  solver.particles_to_grid(p);
+  const Moments g1 = grid_moments(solver, false);
+  EXPECT_NEAR(g1.mass, mass, 1e-13 * mass);
+  EXPECT_LT((g1.p - mom).norm(), 1e-12 * mom.norm());
+
+  solver.grid_update(0.0);  // velocity = momentum / mass, no force applied with dt = 0
+  solver.grid_to_particles(p, 0.0);
+  solver.particles_to_grid(p);
+  const Moments g2 = grid_moments(solver, false);
+  EXPECT_LT((g2.p - g1.p).norm(), 1e-12 * g1.p.norm());
+  if (GetParam() == mpm::KernelType::QuadraticBSpline) {
+    EXPECT_LT((g2.L - g1.L).norm(), 1e-12 * g1.L.norm());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Kernels, TransferTest,
+                         ::testing::Values(mpm::KernelType::QuadraticBSpline, mpm::KernelType::Linear));
+
+// Internal forces are equal and opposite: they sum to zero on the grid for any stress state.
+TEST(Transfers, InternalForcesSumToZero) {
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  mpm::Solver solver(sp, material(), single_rank_box());
+  mpm::ParticleStore store;
+  std::mt19937 rng(4);
+  fill_random(store, rng, 300);
+  auto p = store.views();
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  for (std::size_t i = 0; i < p.count; ++i) {
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> F(p.F[i]);
+    F = 0.99 * Eigen::Matrix3d::Identity();
+    for (int c = 0; c < 9; ++c) F(c) += u(rng);
+  }
+  solver.return_mapping(p);
+  solver.particles_to_grid(p);
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  double fmax = 0;
+  solver.grid().for_each_node([&](int, int, int, mpm::GridNode &n) {
+    f += Eigen::Map<Eigen::Vector3d>(n.force);
+    fmax = std::max(fmax, Eigen::Map<Eigen::Vector3d>(n.force).norm());
+  });
+  EXPECT_GT(fmax, 0.0);
+  EXPECT_LT(f.norm(), 1e-12 * fmax * p.count);
+}
+
+TEST(Solver, RejectsATimeStepAboveTheStableLimit) {
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  mpm::Solver solver(sp, material(), single_rank_box());
+  mpm::ParticleStore store;
+  const double x[3] = {0.5, 0.5, 0.5}, v[3] = {0, 0, 0};
+  store.add(x, v, 1.0, 1e-3);
+  const auto p = store.views();
+  const double dt_max = solver.stable_time_step(p);
+  // c = sqrt((lambda + 2 mu)/rho) for E = 1e5, nu = 0.3, rho = 1000: 11.6 m/s; dt_max = 0.3 h / c.
+  EXPECT_NEAR(dt_max, 0.3 * 0.05 / std::sqrt(1e5 * 0.7 / (1.3 * 0.4) / 1000), 1e-12);
+  EXPECT_NO_THROW(solver.check_time_step(0.99 * dt_max, p));
+  EXPECT_THROW(solver.check_time_step(1.01 * dt_max, p), mpm::TimeStepError);
+}
+
+TEST(Solver, PointOutsideItsSubdomainIsAnError) {
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  mpm::Solver solver(sp, material(), single_rank_box());
+  mpm::ParticleStore store;
+  const double x[3] = {1.2, 0.5, 0.5}, v[3] = {0, 0, 0};
+  store.add(x, v, 1.0, 1e-3);
+  EXPECT_THROW(solver.particles_to_grid(store.views()), mpm::DomainError);
+}
+
+}  // namespace
