@@ -1,0 +1,55 @@
+"""The silo deck (input_scripts/silo) runs through liggghts-hybrid on 1 and 2 ranks, conserves grains,
+and its thermo output is byte-identical to stock liggghts."""
+import numpy as np
+import pytest
+
+from conftest import HYBRID, SOURCE, STOCK, run, thermo_rows
+from liggghts_hybrid.runs import parse_summary
+
+DECK_DIR = SOURCE / "input_scripts" / "silo"
+# The tiny variant documented at the top of silo.in: 928 grains, ~5 s.
+TINY = {"Ds": 0.03, "Hfill": 0.03, "D0": 0.012, "tsettlemax": 0.1, "tdischarge": 0.1}
+
+
+def run_tiny(exe, ranks, workdir):
+    args = ["-in", str(DECK_DIR / "silo.in"), "-log", str(workdir / "log.liggghts"), "-screen", "/dev/null",
+            "-var", "deckdir", str(DECK_DIR), "-var", "outdir", str(workdir)]
+    for k, v in TINY.items():
+        args += ["-var", k, str(v)]
+    res = run(exe, args, ranks, workdir, timeout=300)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return (workdir / "log.liggghts").read_text()
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_tiny_silo_discharges_and_conserves_grains(tmp_path, ranks):
+    log = run_tiny(HYBRID, ranks, tmp_path)
+    s = parse_summary(log, "SILO_SUMMARY")
+    # Filled mass phifill * pi Rs^2 Hfill * rho over the 3-size distribution: 928 grains.
+    assert s["natoms_filled"] == pytest.approx(928, abs=5)
+    assert s["discharged_count"] >= 5
+    assert s["lost"] == 0
+    # A counted grain is deleted at the next neighbour-list rebuild, so one may still be in the box.
+    assert s["natoms_filled"] - s["discharged_count"] - s["natoms_left"] in (0, -1)
+    t, m, n = np_load(tmp_path / "massflow.txt")
+    assert np.all(np.diff(t) > 0) and np.all(np.diff(m) >= 0)
+    assert m[-1] == pytest.approx(s["discharged_mass"], rel=1e-6)
+    assert n[-1] == s["discharged_count"]
+    # Bulk density of a settled random pack of spheres: solid fraction 0.55-0.64 of 2500 kg/m^3.
+    assert 0.55 * 2500 < s["rho_bulk"] < 0.64 * 2500
+
+
+def test_tiny_silo_thermo_identical_to_stock(tmp_path):
+    rows = {}
+    for name, exe in (("stock", STOCK), ("hybrid", HYBRID)):
+        wd = tmp_path / name
+        wd.mkdir()
+        # cpu time is the last thermo column; it is the only one allowed to differ.
+        rows[name] = [r.rsplit(None, 1)[0] for r in thermo_rows(run_tiny(exe, 2, wd))]
+    assert len(rows["stock"]) > 20
+    assert rows["hybrid"] == rows["stock"]
+
+
+def np_load(path):
+    data = np.loadtxt(path, comments="#", ndmin=2)
+    return data[:, 0], data[:, 1], data[:, 2]
