@@ -7,6 +7,7 @@ add_library(mpm_module STATIC
   src/grid.cpp
   src/migration.cpp
   src/particles.cpp
+  src/seeding.cpp
   src/solver.cpp)
 add_library(mpm::mpm_module ALIAS mpm_module)
 target_include_directories(mpm_module PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

@@ -2,6 +2,7 @@ include(GoogleTest)
 
 # --- Unit tests of mpm_module (no LIGGGHTS) -------------------------------------------------------
 add_executable(mpm_unit_tests unit/test_kernels.cpp unit/test_constitutive.cpp unit/test_transfers.cpp
+  unit/test_mpm_physics.cpp unit/test_mpm_collapse.cpp
   unit/mpi_gtest_main.cpp)
 target_link_libraries(mpm_unit_tests PRIVATE mpm_module GTest::gtest liggghts_hybrid_warnings)
 set_target_properties(mpm_unit_tests PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
@@ -38,3 +39,13 @@ lh_pytest(deck.registration test_registration.py 2)
 lh_pytest(deck.bad_input test_bad_input.py 2)
 lh_pytest(deck.silo test_silo_deck.py 2)
 lh_pytest(python.ctypes_driver test_python_driver.py 2)
+
+# --- mpm_module under MPI: the same column on 1, 2 and 4 ranks matches a serial run --------------
+add_executable(mpm_mpi_tests unit/test_mpm_mpi.cpp unit/mpi_gtest_main.cpp)
+target_link_libraries(mpm_mpi_tests PRIVATE mpm_module GTest::gtest liggghts_hybrid_warnings)
+set_target_properties(mpm_mpi_tests PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+foreach(np 1 2 4)
+  add_test(NAME mpi.mpm_column_np${np}
+    COMMAND mpirun --allow-run-as-root --oversubscribe -np ${np} $<TARGET_FILE:mpm_mpi_tests>)
+  set_tests_properties(mpi.mpm_column_np${np} PROPERTIES PROCESSORS 2 TIMEOUT 600)
+endforeach()

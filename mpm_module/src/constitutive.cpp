@@ -203,27 +203,46 @@ ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) con
   return result;
 }
 
+namespace {
+// tau = J sigma with J = exp(tr eps) = exp(tr tau / (3 kappa)): solve ln J = J tr(sigma)/(3 kappa) by Newton.
+// Returns false when the mean tension exceeds what any elastic state carries (a e >= 1).
+bool kirchhoff_scale(double trace_sigma, double kappa, double &J) {
+  const double a = trace_sigma / (3.0 * kappa);
+  J = 1.0;
+  if (a * std::exp(1.0) >= 1.0) return false;
+  for (int it = 0; it < 50; ++it) {
+    const double g = std::log(J) - a * J;
+    const double step = g / (1.0 / J - a);
+    J -= step;
+    if (J <= 0.0) J = 1e-12;
+    if (std::abs(step) < 1e-15 * J) break;
+  }
+  return true;
+}
+}  // namespace
+
+Mat3 DruckerPrager::hencky_stretch_from_cauchy(const Mat3 &sigma_in) const {
+  const Mat3 sigma = 0.5 * (sigma_in + sigma_in.transpose());
+  Eigen::SelfAdjointEigenSolver<Mat3> eig(sigma);
+  double J;
+  if (!kirchhoff_scale(eig.eigenvalues().sum(), bulk_modulus(), J))
+    throw ParameterError("mean Cauchy stress", eig.eigenvalues().sum() / 3.0,
+                         "below bulk modulus / (3 e) for an elastic state");
+  const Vec3 t = J * eig.eigenvalues();
+  const double tr_eps = t.sum() / (3.0 * bulk_modulus());
+  const Vec3 eps = (t - Vec3::Constant(lambda_ * tr_eps)) / (2.0 * mu_);
+  return eig.eigenvectors() * eps.array().exp().matrix().asDiagonal() * eig.eigenvectors().transpose();
+}
+
 Mat3 DruckerPrager::elastic_state_from_cauchy(const Mat3 &sigma_in, double q, bool *projected) const {
   const Mat3 sigma = 0.5 * (sigma_in + sigma_in.transpose());
   Eigen::SelfAdjointEigenSolver<Mat3> eig(sigma);
   const Mat3 Q = eig.eigenvectors();
   const Vec3 sc = eig.eigenvalues();
   const double kappa = bulk_modulus();
-  // tau = J sigma with J = exp(tr eps) = exp(tr tau / (3 kappa)): solve ln J = J tr(sigma)/(3 kappa).
-  const double a = sc.sum() / (3.0 * kappa);
-  double J = 1.0;
-  if (a * std::exp(1.0) >= 1.0) {
-    J = std::exp(1.0);  // more tension than any elastic state can carry: the tip projection takes over
-  } else {
-    for (int it = 0; it < 50; ++it) {
-      const double g = std::log(J) - a * J;
-      const double dg = 1.0 / J - a;
-      const double step = g / dg;
-      J -= step;
-      if (J <= 0.0) J = 1e-12;
-      if (std::abs(step) < 1e-15 * J) break;
-    }
-  }
+  double J;
+  // More tension than any elastic state can carry: the tip projection below takes over.
+  if (!kirchhoff_scale(sc.sum(), kappa, J)) J = std::exp(1.0);
   Vec3 t = J * sc;  // principal Kirchhoff stresses
   double t_apex = 0.0;
   if (p_.cohesion > 0.0) t_apex = p_.cohesion / std::tan(friction_angle_deg(q) * kPi / 180.0);

@@ -15,9 +15,11 @@ void ParticleStore::reserve(std::size_t n) {
   q_.reserve(n);
   vc_.reserve(n);
   w_.reserve(n);
+  id_.reserve(n);
 }
 
-std::size_t ParticleStore::add(const double x[3], const double v[3], double mass, double volume0, double weight) {
+std::size_t ParticleStore::add(const double x[3], const double v[3], double mass, double volume0, double weight,
+                               long id) {
   x_.insert(x_.end(), x, x + 3);
   v_.insert(v_.end(), v, v + 3);
   mass_.push_back(mass);
@@ -29,6 +31,7 @@ std::size_t ParticleStore::add(const double x[3], const double v[3], double mass
   q_.push_back(0.0);
   vc_.push_back(0.0);
   w_.push_back(weight);
+  id_.push_back(static_cast<double>(id));
   return size() - 1;
 }
 
@@ -52,6 +55,7 @@ void ParticleStore::remove(std::size_t i) {
   move_record<1>(q_, last, i);
   move_record<1>(vc_, last, i);
   move_record<1>(w_, last, i);
+  move_record<1>(id_, last, i);
 }
 
 void ParticleStore::pack(std::size_t i, double *b) const {
@@ -65,6 +69,7 @@ void ParticleStore::pack(std::size_t i, double *b) const {
   *b++ = q_[i];
   *b++ = vc_[i];
   *b++ = w_[i];
+  *b++ = id_[i];
 }
 
 void ParticleStore::unpack_append(const double *b) {
@@ -83,6 +88,7 @@ void ParticleStore::unpack_append(const double *b) {
   q_.push_back(*b++);
   vc_.push_back(*b++);
   w_.push_back(*b++);
+  id_.push_back(*b++);
 }
 
 ParticleViews ParticleStore::views() {

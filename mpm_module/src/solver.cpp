@@ -15,6 +15,7 @@ void SolverParams::validate() const {
   if (!(flip_fraction >= 0.0 && flip_fraction <= 1.0)) throw ParameterError("flip_fraction", flip_fraction, "[0, 1]");
   if (!(cfl > 0.0 && cfl <= 1.0)) throw ParameterError("cfl", cfl, "(0, 1]");
   if (!(migration_margin >= 0.0)) throw ParameterError("migration_margin", migration_margin, "[0, inf) m");
+  if (!(local_damping >= 0.0 && local_damping < 1.0)) throw ParameterError("local_damping", local_damping, "[0, 1)");
 }
 
 int ghost_layer_nodes(KernelType kernel, double h, double margin) {
@@ -125,11 +126,15 @@ void Solver::particles_to_grid(const ParticleViews &p) {
 
 void Solver::grid_update(double dt) {
   const double *g = params_.gravity;
+  const double damping = params_.local_damping;
   grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
     if (n.mass <= 0.0 || !grid_.owns(i, j, k)) return;
     for (int d = 0; d < 3; ++d) {
       n.velocity_old[d] = n.momentum[d] / n.mass;
-      n.velocity[d] = n.velocity_old[d] + dt * (n.force[d] / n.mass + g[d]);
+      double f = n.force[d] + n.mass * g[d];
+      if (damping > 0.0 && n.velocity_old[d] != 0.0)
+        f -= damping * std::abs(f) * (n.velocity_old[d] > 0.0 ? 1.0 : -1.0);
+      n.velocity[d] = n.velocity_old[d] + dt * f / n.mass;
     }
   });
 }

@@ -65,6 +65,9 @@ class DruckerPrager {
   /// Inverse of the law: the symmetric elastic stretch whose Cauchy stress is sigma (after projecting
   /// sigma onto the yield surface at hardening state q when it lies outside). *projected tells which.
   Mat3 elastic_state_from_cauchy(const Mat3 &sigma, double q, bool *projected = nullptr) const;
+  /// Inverse of Hencky elasticity alone (no yield surface): the symmetric stretch with Cauchy stress sigma.
+  /// Throws ParameterError for a mean tension no elastic state can carry.
+  Mat3 hencky_stretch_from_cauchy(const Mat3 &sigma) const;
 
  private:
   DruckerPragerParams p_;

@@ -29,13 +29,15 @@ struct ParticleViews {
 /// Owning structure-of-arrays store: one contiguous array per field, compatible with ParticleViews.
 class ParticleStore {
  public:
-  static constexpr int kRecord = 3 + 3 + 1 + 1 + 9 + 9 + 9 + 1 + 1 + 1;  ///< doubles per point (packing)
+  static constexpr int kRecord = 3 + 3 + 1 + 1 + 9 + 9 + 9 + 1 + 1 + 1 + 1;  ///< doubles per point (packing)
 
   std::size_t size() const { return mass_.size(); }
   void reserve(std::size_t n);
 
-  /// Adds an undeformed, stress-free point (F = I, C = 0, tau = 0). Returns its index.
-  std::size_t add(const double x[3], const double v[3], double mass, double volume0, double weight = 1.0);
+  /// Adds an undeformed, stress-free point (F = I, C = 0, tau = 0) with an identifier. Returns its index.
+  std::size_t add(const double x[3], const double v[3], double mass, double volume0, double weight = 1.0,
+                  long id = -1);
+  long id(std::size_t i) const { return static_cast<long>(id_[i]); }
   /// Removes point i by moving the last point into its slot (O(1); order is not kept).
   void remove(std::size_t i);
 
@@ -46,7 +48,7 @@ class ParticleStore {
   ParticleViews views();
 
  private:
-  std::vector<double> x_, v_, mass_, volume0_, F_, C_, tau_, q_, vc_, w_;
+  std::vector<double> x_, v_, mass_, volume0_, F_, C_, tau_, q_, vc_, w_, id_;
 };
 
 }  // namespace mpm

@@ -28,6 +28,9 @@ struct SolverParams {
   double cfl = 0.3;              ///< C in dt <= C h / (c + |v|max)
   double migration_margin = 0.0; ///< how far outside its subdomain a point may be before it migrates [m]
   bool plasticity = true;        ///< false: Hencky elasticity only (no return mapping)
+  /// Cundall's local non-viscous damping for quasi-static problems: each node force component f is
+  /// reduced by local_damping |f| against the node's velocity. 0 (default) = none; typical 0.05-0.2.
+  double local_damping = 0.0;
 
   void validate() const;
 };
