@@ -22,7 +22,7 @@ void svd3(const Mat3 &F, Mat3 &U, Vec3 &sigma, Mat3 &V) {
   const double scale = A.diagonal().cwiseAbs().maxCoeff();
   for (int sweep = 0; sweep < 12; ++sweep) {
     const double off = A(0, 1) * A(0, 1) + A(0, 2) * A(0, 2) + A(1, 2) * A(1, 2);
-    if (off <= 1e-34 * scale * scale || scale == 0.0) break;
+    if (off <= 1e-32 * scale * scale || scale == 0.0) break;  // off-diagonals at round-off
     for (int p = 0; p < 2; ++p)
       for (int q = p + 1; q < 3; ++q) {
         const double apq = A(p, q);
@@ -102,6 +102,10 @@ DruckerPrager::DruckerPrager(const DruckerPragerParams &p) : p_(p) {
   p_.validate();
   mu_ = p.youngs / (2.0 * (1.0 + p.poisson));
   lambda_ = p.youngs * p.poisson / ((1.0 + p.poisson) * (1.0 - 2.0 * p.poisson));
+  const double s = std::sin(p_.friction_angle_deg * kPi / 180.0);
+  alpha_const_ = std::sqrt(2.0 / 3.0) * 2.0 * s / (3.0 - s);
+  apex_trace_const_ =
+      p_.cohesion > 0.0 ? p_.cohesion / std::tan(p_.friction_angle_deg * kPi / 180.0) / bulk_modulus() : 0.0;
 }
 
 double DruckerPrager::wave_speed() const { return std::sqrt((lambda_ + 2.0 * mu_) / p_.density); }
@@ -112,6 +116,7 @@ double DruckerPrager::friction_angle_deg(double q) const {
 }
 
 double DruckerPrager::alpha(double q) const {
+  if (!p_.hardening) return alpha_const_;
   const double s = std::sin(friction_angle_deg(q) * kPi / 180.0);
   return std::sqrt(2.0 / 3.0) * 2.0 * s / (3.0 - s);
 }
@@ -167,8 +172,8 @@ ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) con
   const double tr = e.sum();
   const double alpha_q = alpha(q);
   // Cone apex in trace of strain: tensile strength c cot(phi) over the bulk modulus.
-  double tr_apex = 0.0;
-  if (p_.cohesion > 0.0) {
+  double tr_apex = apex_trace_const_;
+  if (p_.cohesion > 0.0 && p_.hardening) {
     const double tanphi = std::tan(friction_angle_deg(q) * kPi / 180.0);
     tr_apex = (p_.cohesion / tanphi) / bulk_modulus();
   }

@@ -142,12 +142,15 @@ void Solver::grid_update(double dt) {
 void Solver::apply_boundary_conditions() {
   if (walls_.empty()) return;
   const double h = params_.h;
+  // A node on the wall surface is constrained; the tolerance absorbs the round-off of sampled or
+  // triangulated geometry (a distance of +1e-17 m at a node that lies on the plane).
+  const double on_wall = 1e-6 * h;
   grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
     if (n.mass <= 0.0 || !grid_.owns(i, j, k)) return;
     const Eigen::Vector3d xi(params_.origin[0] + i * h, params_.origin[1] + j * h, params_.origin[2] + k * h);
     for (const Wall &wall : walls_) {
       Eigen::Vector3d normal;
-      if (wall.distance(xi, time_, normal) > 0.0) continue;
+      if (wall.distance(xi, time_, normal) > on_wall) continue;
       Eigen::Map<Eigen::Vector3d> v(n.velocity);
       v = wall.constrain(v, normal);
     }

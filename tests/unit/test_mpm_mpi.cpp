@@ -48,7 +48,10 @@ ColumnRun run_column(MPI_Comm comm, const int procgrid[3], int steps) {
   for (int s = 0; s < steps; ++s) {
     auto p = store.views();
     solver.step(p, dt);
-    r.migrated += mpm::migrate_points(store, dec);
+    const std::size_t leaving = mpm::points_to_migrate(store.views(), dec).size();
+    const std::size_t sent = mpm::migrate_points(store, dec);
+    EXPECT_EQ(sent, leaving);  // the host interface names exactly the points that must move
+    r.migrated += sent;
   }
   // Gather id, x, v to rank 0 (test-sized data only).
   int rank, size;

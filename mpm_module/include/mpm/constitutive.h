@@ -72,6 +72,8 @@ class DruckerPrager {
  private:
   DruckerPragerParams p_;
   double mu_, lambda_;
+  double alpha_const_;     ///< alpha without hardening (sin() once, not per point and step)
+  double apex_trace_const_;  ///< strain trace of the cone apex without hardening
 };
 
 }  // namespace mpm

@@ -24,7 +24,7 @@ struct GridNode {
 
 class SparseGrid {
  public:
-  static constexpr int kBlock = 4;  ///< nodes per block edge
+  static constexpr int kBlock = 4;  ///< nodes per block edge (touch() hard-codes 4 as shifts and masks)
   static constexpr int kBlockNodes = kBlock * kBlock * kBlock;
 
   /// origin and spacing h are global; ghost_nodes is the ghost layer width in nodes.
@@ -52,11 +52,13 @@ class SparseGrid {
 
   /// Node at global index, allocating its block on first touch. The index must be in_box.
   GridNode &touch(int i, int j, int k) {
-    const int li = i - box_lo_[0], lj = j - box_lo_[1], lk = k - box_lo_[2];
-    const std::size_t b = (static_cast<std::size_t>(li / kBlock) * nblk_[1] + lj / kBlock) * nblk_[2] + lk / kBlock;
+    // Box-local indices are non-negative for in_box nodes, so shifts and masks replace / and %.
+    const unsigned li = static_cast<unsigned>(i - box_lo_[0]), lj = static_cast<unsigned>(j - box_lo_[1]),
+                   lk = static_cast<unsigned>(k - box_lo_[2]);
+    const std::size_t b = (static_cast<std::size_t>(li >> 2) * nblk_[1] + (lj >> 2)) * nblk_[2] + (lk >> 2);
     int32_t id = table_[b];
     if (id < 0) id = activate(b);
-    return blocks_[id][((li % kBlock) * kBlock + lj % kBlock) * kBlock + lk % kBlock];
+    return blocks_[id][((li & 3u) << 4) | ((lj & 3u) << 2) | (lk & 3u)];
   }
   /// Node at global index if its block exists, else nullptr.
   const GridNode *find(int i, int j, int k) const;

@@ -1,0 +1,135 @@
+// Walls: contact laws, moving walls, triangle-soup signed distance; grid memory follows the material.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mpm/boundary.h"
+#include "mpm/seeding.h"
+#include "mpm/solver.h"
+
+namespace {
+
+using Eigen::Vector3d;
+
+mpm::Wall wall_of(mpm::WallContact c, double mu, const Vector3d &velocity = Vector3d::Zero()) {
+  mpm::Wall w;
+  w.geometry = std::make_shared<mpm::HalfSpace>(Vector3d(0, 0, 0), Vector3d(0, 0, 2));  // normal normalised
+  w.contact = c;
+  w.friction = mu;
+  w.velocity = velocity;
+  return w;
+}
+
+TEST(Wall, ContactLaws) {
+  const Vector3d n(0, 0, 1), v(3.0, 0.0, -1.0);  // approaching the wall, sliding along x
+  EXPECT_TRUE(wall_of(mpm::WallContact::Sticky, 0).constrain(v, n).isApprox(Vector3d::Zero()));
+  EXPECT_TRUE(wall_of(mpm::WallContact::Slip, 0).constrain(v, n).isApprox(Vector3d(3, 0, 0)));
+  // Coulomb: friction removes mu |v_n| = 0.5 of the 3 m/s tangential speed.
+  EXPECT_TRUE(wall_of(mpm::WallContact::Coulomb, 0.5).constrain(v, n).isApprox(Vector3d(2.5, 0, 0)));
+  // Friction larger than tangential speed / |v_n|: stuck.
+  EXPECT_TRUE(wall_of(mpm::WallContact::Coulomb, 4.0).constrain(v, n).isApprox(Vector3d::Zero()));
+  // Separating nodes are free.
+  const Vector3d away(3.0, 0.0, 1.0);
+  EXPECT_TRUE(wall_of(mpm::WallContact::Coulomb, 0.5).constrain(away, n).isApprox(away));
+}
+
+TEST(Wall, MovingWallActsInItsOwnFrame) {
+  const Vector3d vw(1.0, 0.0, 0.5);
+  const auto w = wall_of(mpm::WallContact::Slip, 0.0, vw);
+  Vector3d n;
+  // The plane z = 0 moving at 0.5 m/s upwards is at z = 1 after 2 s.
+  EXPECT_NEAR(w.distance(Vector3d(0, 0, 1.25), 2.0, n), 0.25, 1e-15);
+  // A node at rest inside it is pushed out with the wall's normal speed; tangential speed kept.
+  EXPECT_TRUE(w.constrain(Vector3d(0, 0, 0), n).isApprox(Vector3d(0, 0, 0.5)));
+  EXPECT_TRUE(wall_of(mpm::WallContact::Sticky, 0, vw).constrain(Vector3d(5, 5, 5), n).isApprox(vw));
+}
+
+// Unit cube [0,1]^3, outward-facing winding (material outside), as 12 triangles.
+std::vector<double> cube_soup() {
+  const double v[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  const int f[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                        {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  std::vector<double> t;
+  for (const auto &tri : f)
+    for (int k = 0; k < 3; ++k) t.insert(t.end(), v[tri[k]], v[tri[k]] + 3);
+  return t;
+}
+
+TEST(TriangleSoupDistance, MatchesTheCubesSignedDistanceInTheBand) {
+  const double spacing = 0.02, band = 0.1;
+  mpm::TriangleSoupDistance sdf(cube_soup(), spacing, band);
+  Vector3d n;
+  // Outside, facing the +x face: distance 0.05, normal +x.
+  EXPECT_NEAR(sdf.distance(Vector3d(1.05, 0.5, 0.5), n), 0.05, 1e-6);
+  EXPECT_GT(n.x(), 0.99);
+  // Inside (wall side): negative.
+  EXPECT_NEAR(sdf.distance(Vector3d(0.5, 0.5, 0.97), n), -0.03, 1e-6);
+  EXPECT_GT(n.z(), 0.99);
+  // Outside the band: +band, no constraint.
+  EXPECT_NEAR(sdf.distance(Vector3d(2.0, 0.5, 0.5), n), band, 1e-12);
+  // Near an edge, outside: Euclidean distance to the edge, up to trilinear interpolation error.
+  EXPECT_NEAR(sdf.distance(Vector3d(1.03, 0.5, 1.04), n), std::hypot(0.03, 0.04), 0.01);
+}
+
+TEST(TriangleSoupDistance, FloorFromTrianglesHoldsABlockLikeAHalfSpace) {
+  // Two triangles spanning z = 0, winding counter-clockwise seen from above (+z is the material side).
+  const std::vector<double> floor = {-1, -1, 0, 2, -1, 0, 2, 2, 0, -1, -1, 0, 2, 2, 0, -1, 2, 0};
+  auto run = [&](std::shared_ptr<const mpm::WallGeometry> geom) {
+    const double lo[3] = {-0.1, -0.1, -0.1}, hi[3] = {0.5, 0.5, 0.5};
+    const bool per[3] = {false, false, false};
+    const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+    mpm::DruckerPragerParams mat;
+    mat.youngs = 1e5;
+    mat.density = 1000;
+    mpm::SolverParams sp;
+    sp.h = 0.02;
+    sp.gravity[2] = -9.81;
+    mpm::Solver solver(sp, mat, dec);
+    mpm::Wall w;
+    w.geometry = geom;
+    w.contact = mpm::WallContact::Slip;
+    solver.add_wall(w);
+    mpm::ParticleStore store;
+    const double blo[3] = {0.1, 0.1, 0.0}, bhi[3] = {0.2, 0.2, 0.1};
+    mpm::seed_box(store, dec, sp.origin, sp.h, 2, blo, bhi, mat.density);
+    auto p = store.views();
+    const double dt = 0.5 * solver.stable_time_step(p);
+    for (int s = 0; s < 300; ++s) solver.step(p, dt);
+    double zmin = 1;
+    for (std::size_t i = 0; i < p.count; ++i) zmin = std::min(zmin, p.x[i][2]);
+    return zmin;
+  };
+  const double z_tri = run(std::make_shared<mpm::TriangleSoupDistance>(floor, 0.01, 0.06));
+  const double z_half = run(std::make_shared<mpm::HalfSpace>(Vector3d(0, 0, 0), Vector3d(0, 0, 1)));
+  EXPECT_GT(z_tri, 0.0);  // did not fall through
+  EXPECT_NEAR(z_tri, z_half, 1e-9);
+}
+
+// Memory follows the occupied cells: the same column in a 1 m and a 20 m box allocates the same
+// blocks; only the block table (4 bytes per 64 nodes of the box) grows.
+TEST(SparseGrid, MemoryFollowsTheMaterialNotTheBox) {
+  auto allocated = [](double box) {
+    const double lo[3] = {0, 0, 0}, hi[3] = {box, box, box};
+    const bool per[3] = {false, false, false};
+    const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+    mpm::DruckerPragerParams mat;
+    mat.youngs = 1e5;
+    mat.density = 1000;
+    mpm::SolverParams sp;
+    sp.h = 0.02;
+    mpm::Solver solver(sp, mat, dec);
+    mpm::ParticleStore store;
+    const double clo[3] = {0.2, 0.2, 0.2}, chi[3] = {0.4, 0.4, 0.4};
+    mpm::seed_box(store, dec, sp.origin, sp.h, 2, clo, chi, mat.density);
+    solver.particles_to_grid(store.views());
+    return std::make_pair(solver.grid().active_blocks(), solver.grid().allocated_bytes());
+  };
+  const auto small = allocated(1.0), big = allocated(20.0);
+  EXPECT_EQ(small.first, big.first);
+  const double table_growth = (20.0 * 20 * 20 - 1.0) / (0.02 * 0.02 * 0.02) / 64 * 4 * 1.2;  // +20 % for ghosts/rounding
+  EXPECT_LT(static_cast<double>(big.second - small.second), table_growth);
+  // Dense storage of the 20 m box would be 1e9 nodes x 128 bytes; the sparse grid stays below 10 MB + table.
+  EXPECT_LT(static_cast<double>(big.second), 10e6 + table_growth);
+}
+
+}  // namespace
