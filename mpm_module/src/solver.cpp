@@ -1,5 +1,6 @@
 #include "mpm/solver.h"
 
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -78,41 +79,69 @@ void Solver::check_point_in_reach(const double x[3]) const {
   }
 }
 
+namespace {
+// One axis of a point's stencil: first node, weights and derivatives per unit length.
+template <class K>
+struct Axis {
+  int base;
+  std::array<double, K::width> w, dw;
+  double dx0;  // position of the first node minus the point's position
+  Axis(double x, double origin, double h, double inv_h) {
+    base = K::stencil((x - origin) * inv_h, w, dw);
+    for (double &g : dw) g *= inv_h;
+    dx0 = origin + base * h - x;
+  }
+};
+}  // namespace
+
+// Scalar loops with per-point constants hoisted: this and g2p are most of the step's cost.
 template <class K>
 void Solver::p2g(const ParticleViews &p) {
-  const double h = params_.h;
+  const double h = params_.h, inv_h = 1.0 / h;
+  const double *o = params_.origin;
   const bool apic = params_.transfer == TransferScheme::APIC;
+  constexpr int W = K::width;
   for (std::size_t n = 0; n < p.count; ++n) {
     const double *x = p.x[n];
     check_point_in_reach(x);
-    const Stencil3<K> st(x, params_.origin, h);
-    const double w = p.w(n);
-    const double m = w * *p.mass[n];
-    const Eigen::Map<const Eigen::Vector3d> v(p.v[n]);
-    const Eigen::Map<const RowMat3> C(p.C[n]);
+    const Axis<K> ax(x[0], o[0], h, inv_h), ay(x[1], o[1], h, inv_h), az(x[2], o[2], h, inv_h);
+    const double wp = p.w(n);
+    const double m = wp * *p.mass[n];
+    const double *v = p.v[n];
+    const double mv[3] = {m * v[0], m * v[1], m * v[2]};
+    double Q[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // m C (row-major)
+    if (apic) {
+      const double *C = p.C[n];
+      for (int e = 0; e < 9; ++e) Q[e] = m * C[e];
+    }
     // Internal force f_i = -sum_p w V0 tau grad N_i (Kirchhoff stress on the reference volume).
-    const RowMat3 stress_vol = (w * *p.volume0[n]) * Eigen::Map<const RowMat3>(p.tau[n]);
-    int s = 0;
-    for (int a = 0; a < K::width; ++a)
-      for (int b = 0; b < K::width; ++b)
-        for (int c = 0; c < K::width; ++c, ++s) {
-          const int i = st.base[0] + a, j = st.base[1] + b, k = st.base[2] + c;
-          GridNode &node = grid_.touch(i, j, k);
-          const double wm = st.weight[s] * m;
-          Eigen::Vector3d mom = wm * v;
-          if (apic) {
-            const Eigen::Vector3d dx(params_.origin[0] + i * h - x[0], params_.origin[1] + j * h - x[1],
-                                     params_.origin[2] + k * h - x[2]);
-            mom += wm * (C * dx);
-          }
-          const Eigen::Map<const Eigen::Vector3d> g(st.gradient[s].data());
-          const Eigen::Vector3d f = -(stress_vol * g);
-          node.mass += wm;
-          for (int d = 0; d < 3; ++d) {
-            node.momentum[d] += mom[d];
-            node.force[d] += f[d];
-          }
+    double S[9];
+    const double *tau = p.tau[n];
+    const double vol = wp * *p.volume0[n];
+    for (int e = 0; e < 9; ++e) S[e] = vol * tau[e];
+    for (int a = 0; a < W; ++a) {
+      const double dxa = ax.dx0 + a * h;
+      for (int b = 0; b < W; ++b) {
+        const double dxb = ay.dx0 + b * h;
+        const double wab = ax.w[a] * ay.w[b], gxab = ax.dw[a] * ay.w[b], gyab = ax.w[a] * ay.dw[b];
+        // Affine momentum without the z part of dx, completed per node below.
+        const double q0 = mv[0] + Q[0] * dxa + Q[1] * dxb, q1 = mv[1] + Q[3] * dxa + Q[4] * dxb,
+                     q2 = mv[2] + Q[6] * dxa + Q[7] * dxb;
+        for (int c = 0; c < W; ++c) {
+          const double dxc = az.dx0 + c * h;
+          const double wt = wab * az.w[c];
+          const double gx = gxab * az.w[c], gy = gyab * az.w[c], gz = wab * az.dw[c];
+          GridNode &node = grid_.touch(ax.base + a, ay.base + b, az.base + c);
+          node.mass += wt * m;
+          node.momentum[0] += wt * (q0 + Q[2] * dxc);
+          node.momentum[1] += wt * (q1 + Q[5] * dxc);
+          node.momentum[2] += wt * (q2 + Q[8] * dxc);
+          node.force[0] -= S[0] * gx + S[1] * gy + S[2] * gz;
+          node.force[1] -= S[3] * gx + S[4] * gy + S[5] * gz;
+          node.force[2] -= S[6] * gx + S[7] * gy + S[8] * gz;
         }
+      }
+    }
   }
 }
 
@@ -159,48 +188,65 @@ void Solver::apply_boundary_conditions() {
 
 template <class K>
 void Solver::g2p(ParticleViews &p, double dt) {
-  const double h = params_.h;
+  const double h = params_.h, inv_h = 1.0 / h;
+  const double *o = params_.origin;
   const bool apic = params_.transfer == TransferScheme::APIC;
   const double flip = params_.flip_fraction;
+  constexpr int W = K::width;
   // APIC with quadratic B-splines: D_p = h^2/4 I. For the linear kernel the affine matrix is the
   // velocity gradient (D_p is singular for a point on a node).
-  const bool quadratic = K::width == 3;
+  constexpr bool quadratic = W == 3;
   const double inv_D = 4.0 / (h * h);
   for (std::size_t n = 0; n < p.count; ++n) {
     const double *x = p.x[n];
-    const Stencil3<K> st(x, params_.origin, h);
-    Eigen::Vector3d v_pic = Eigen::Vector3d::Zero(), dv = Eigen::Vector3d::Zero();
-    RowMat3 B = RowMat3::Zero(), grad_v = RowMat3::Zero();
-    int s = 0;
-    for (int a = 0; a < K::width; ++a)
-      for (int b = 0; b < K::width; ++b)
-        for (int c = 0; c < K::width; ++c, ++s) {
-          const int i = st.base[0] + a, j = st.base[1] + b, k = st.base[2] + c;
-          const GridNode *node = grid_.find(i, j, k);
-          if (!node) continue;  // cannot happen for a node this point wrote to; defensive for hosts
-          const Eigen::Map<const Eigen::Vector3d> vi(node->velocity);
-          const double wgt = st.weight[s];
-          v_pic += wgt * vi;
-          if (!apic) dv += wgt * (vi - Eigen::Map<const Eigen::Vector3d>(node->velocity_old));
-          const Eigen::Map<const Eigen::Vector3d> g(st.gradient[s].data());
-          grad_v += vi * g.transpose();
+    const Axis<K> ax(x[0], o[0], h, inv_h), ay(x[1], o[1], h, inv_h), az(x[2], o[2], h, inv_h);
+    double vp[3] = {0, 0, 0}, dv[3] = {0, 0, 0}, B[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (int a = 0; a < W; ++a) {
+      const double dxa = ax.dx0 + a * h;
+      for (int b = 0; b < W; ++b) {
+        const double dxb = ay.dx0 + b * h;
+        const double wab = ax.w[a] * ay.w[b], gxab = ax.dw[a] * ay.w[b], gyab = ax.w[a] * ay.dw[b];
+        for (int c = 0; c < W; ++c) {
+          const double dxc = az.dx0 + c * h;
+          const double wt = wab * az.w[c];
+          const double gx = gxab * az.w[c], gy = gyab * az.w[c], gz = wab * az.dw[c];
+          const GridNode &node = grid_.at(ax.base + a, ay.base + b, az.base + c);
+          const double *vi = node.velocity;
+          for (int d = 0; d < 3; ++d) {
+            vp[d] += wt * vi[d];
+            G[3 * d + 0] += vi[d] * gx;
+            G[3 * d + 1] += vi[d] * gy;
+            G[3 * d + 2] += vi[d] * gz;
+          }
           if (apic && quadratic) {
-            const Eigen::Vector3d dx(params_.origin[0] + i * h - x[0], params_.origin[1] + j * h - x[1],
-                                     params_.origin[2] + k * h - x[2]);
-            B += wgt * vi * dx.transpose();
+            for (int d = 0; d < 3; ++d) {
+              const double wv = wt * vi[d];
+              B[3 * d + 0] += wv * dxa;
+              B[3 * d + 1] += wv * dxb;
+              B[3 * d + 2] += wv * dxc;
+            }
+          } else if (!apic) {
+            for (int d = 0; d < 3; ++d) dv[d] += wt * (vi[d] - node.velocity_old[d]);
           }
         }
-    Eigen::Map<Eigen::Vector3d> v(p.v[n]);
-    Eigen::Map<RowMat3> C(p.C[n]);
-    if (apic) {
-      v = v_pic;
-      C = quadratic ? RowMat3(inv_D * B) : grad_v;
-    } else {
-      v = flip * (v + dv) + (1.0 - flip) * v_pic;
-      C.setZero();
+      }
     }
-    Eigen::Map<RowMat3> F(p.F[n]);
-    F = (RowMat3::Identity() + dt * grad_v) * F;
+    double *v = p.v[n];
+    double *C = p.C[n];
+    if (apic) {
+      for (int d = 0; d < 3; ++d) v[d] = vp[d];
+      for (int e = 0; e < 9; ++e) C[e] = quadratic ? inv_D * B[e] : G[e];
+    } else {
+      for (int d = 0; d < 3; ++d) v[d] = flip * (v[d] + dv[d]) + (1.0 - flip) * vp[d];
+      for (int e = 0; e < 9; ++e) C[e] = 0.0;
+    }
+    // Trial elastic F = (I + dt grad v) F.
+    double *F = p.F[n];
+    double Fn[9];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        Fn[3 * r + c] = F[3 * r + c] + dt * (G[3 * r + 0] * F[c] + G[3 * r + 1] * F[3 + c] + G[3 * r + 2] * F[6 + c]);
+    for (int e = 0; e < 9; ++e) F[e] = Fn[e];
   }
 }
 

@@ -60,6 +60,13 @@ class SparseGrid {
     if (id < 0) id = activate(b);
     return blocks_[id][((li & 3u) << 4) | ((lj & 3u) << 2) | (lk & 3u)];
   }
+  /// Node at global index whose block is known to exist (a node that particles_to_grid touched).
+  const GridNode &at(int i, int j, int k) const {
+    const unsigned li = static_cast<unsigned>(i - box_lo_[0]), lj = static_cast<unsigned>(j - box_lo_[1]),
+                   lk = static_cast<unsigned>(k - box_lo_[2]);
+    const std::size_t b = (static_cast<std::size_t>(li >> 2) * nblk_[1] + (lj >> 2)) * nblk_[2] + (lk >> 2);
+    return blocks_[table_[b]][((li & 3u) << 4) | ((lj & 3u) << 2) | (lk & 3u)];
+  }
   /// Node at global index if its block exists, else nullptr.
   const GridNode *find(int i, int j, int k) const;
 
