@@ -26,7 +26,8 @@ void svd3(const Mat3 &F, Mat3 &U, Vec3 &sigma, Mat3 &V) {
     for (int p = 0; p < 2; ++p)
       for (int q = p + 1; q < 3; ++q) {
         const double apq = A(p, q);
-        if (apq == 0.0) continue;
+        // Already diagonal to round-off for this pair: skip its sqrt and division (latency-bound).
+        if (std::abs(apq) <= 1e-16 * std::sqrt(std::abs(A(p, p) * A(q, q)))) continue;
         const double theta = (A(q, q) - A(p, p)) / (2.0 * apq);
         const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
         const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
