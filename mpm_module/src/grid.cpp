@@ -102,6 +102,13 @@ int periodic_nodes(const Decomposition &dec, const SparseGrid &g, int d) {
   return ni;
 }
 
+// Index shift for data sent towards `side` along d: non-zero when it crosses the periodic wrap.
+int wrap_shift(const Decomposition &dec, const SparseGrid &g, int d, int side) {
+  if (!dec.periodic[d]) return 0;
+  const bool crosses = side == 0 ? dec.at_lo[d] : dec.at_hi[d];
+  return crosses ? (side == 0 ? 1 : -1) * periodic_nodes(dec, g, d) : 0;
+}
+
 }  // namespace
 
 // Sweep d sends the ghost slabs beyond the owned range along d. Ranges along axes already swept are
@@ -113,12 +120,7 @@ void GridExchange::reverse_sum(SparseGrid &g) {
     for (int side = 0; side < 2; ++side) {
       const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
       send_.clear();
-      // Index shift applied by the receiver when the slab crosses the periodic wrap.
-      int shift = 0;
-      if (dec_.periodic[d]) {
-        const bool crosses = side == 0 ? dec_.at_lo[d] : dec_.at_hi[d];
-        if (crosses) shift = (side == 0 ? 1 : -1) * periodic_nodes(dec_, g, d);
-      }
+      const int shift = wrap_shift(dec_, g, d, side);
       g.for_each_node([&](int i, int j, int k, GridNode &n) {
         const int idx[3] = {i, j, k};
         const bool in_slab = side == 0 ? idx[d] < g.owned_lo()[d] : idx[d] >= g.owned_hi()[d];
@@ -162,11 +164,7 @@ void GridExchange::forward_copy(SparseGrid &g) {
     for (int side = 0; side < 2; ++side) {
       const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
       send_.clear();
-      int shift = 0;
-      if (dec_.periodic[d]) {
-        const bool crosses = side == 0 ? dec_.at_lo[d] : dec_.at_hi[d];
-        if (crosses) shift = (side == 0 ? 1 : -1) * periodic_nodes(dec_, g, d);
-      }
+      const int shift = wrap_shift(dec_, g, d, side);
       if (to != MPI_PROC_NULL) {
         g.for_each_node([&](int i, int j, int k, GridNode &n) {
           const int idx[3] = {i, j, k};
