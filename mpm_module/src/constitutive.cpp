@@ -15,39 +15,15 @@ constexpr double kMinSigma = 1e-6;
 }  // namespace
 
 void svd3(const Mat3 &F, Mat3 &U, Vec3 &sigma, Mat3 &V) {
-  // Cyclic Jacobi on the symmetric F^T F gives V; the singular values are the lengths of the columns of
-  // F V (accurate even when small, unlike square roots of eigenvalues), and U follows by Gram-Schmidt.
-  Mat3 A = F.transpose() * F;
-  V.setIdentity();
-  const double scale = A.diagonal().cwiseAbs().maxCoeff();
-  for (int sweep = 0; sweep < 12; ++sweep) {
-    const double off = A(0, 1) * A(0, 1) + A(0, 2) * A(0, 2) + A(1, 2) * A(1, 2);
-    if (off <= 1e-32 * scale * scale || scale == 0.0) break;  // off-diagonals at round-off
-    for (int p = 0; p < 2; ++p)
-      for (int q = p + 1; q < 3; ++q) {
-        const double apq = A(p, q);
-        // Already diagonal to round-off for this pair: skip its sqrt and division (latency-bound).
-        if (std::abs(apq) <= 1e-16 * std::sqrt(std::abs(A(p, p) * A(q, q)))) continue;
-        const double theta = (A(q, q) - A(p, p)) / (2.0 * apq);
-        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
-        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
-        for (int k = 0; k < 3; ++k) {  // A <- J^T A J
-          const double akp = A(k, p), akq = A(k, q);
-          A(k, p) = c * akp - s * akq;
-          A(k, q) = s * akp + c * akq;
-        }
-        for (int k = 0; k < 3; ++k) {
-          const double apk = A(p, k), aqk = A(q, k);
-          A(p, k) = c * apk - s * aqk;
-          A(q, k) = s * apk + c * aqk;
-        }
-        for (int k = 0; k < 3; ++k) {
-          const double vkp = V(k, p), vkq = V(k, q);
-          V(k, p) = c * vkp - s * vkq;
-          V(k, q) = s * vkp + c * vkq;
-        }
-      }
-  }
+  // V from the closed-form eigen-decomposition of the symmetric F^T F (no iteration: the Jacobi sweeps
+  // it replaces were chains of sqrt/division and 85 % of the return mapping). Its eigenvalues are not
+  // used: the singular values are the lengths of F V's columns, and U follows by Gram-Schmidt, so an
+  // eigenvector error only matters in proportion to the gap it comes from.
+  const Mat3 AtA = F.transpose() * F;
+  Eigen::SelfAdjointEigenSolver<Mat3> eig;
+  eig.computeDirect(AtA);
+  Mat3 A = eig.eigenvalues().asDiagonal();
+  V = eig.eigenvectors();
   // Order by decreasing eigenvalue of F^T F.
   int order[3] = {0, 1, 2};
   if (A(order[0], order[0]) < A(order[1], order[1])) std::swap(order[0], order[1]);

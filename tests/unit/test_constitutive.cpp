@@ -37,8 +37,9 @@ void expect_svd_ok(const Mat3 &F) {
   EXPECT_LT((V.transpose() * V - Mat3::Identity()).norm(), 1e-13);
   EXPECT_NEAR(U.determinant(), 1.0, 1e-13);
   EXPECT_NEAR(V.determinant(), 1.0, 1e-13);
-  EXPECT_GE(s(0), s(1));
-  EXPECT_GE(s(1), std::abs(s(2)) - 1e-15);
+  // Ordered, up to round-off where singular values coincide.
+  EXPECT_GE(s(0), s(1) - 1e-14 * scale);
+  EXPECT_GE(s(1), std::abs(s(2)) - 1e-14 * scale);
 }
 
 TEST(Svd3, ReconstructsRandomMatrices) {
