@@ -104,45 +104,44 @@ Vec3 log_strain(const Vec3 &sigma) {
   return Vec3(std::log(std::max(sigma(0), kMinSigma)), std::log(std::max(sigma(1), kMinSigma)),
               std::log(std::max(sigma(2), kMinSigma)));
 }
+
+// F = U diag(sigma) V^T with its principal Hencky strains eps = log(sigma).
+struct Principal {
+  Mat3 U, V;
+  Vec3 sigma, eps;
+  explicit Principal(const Mat3 &F) {
+    svd3(F, U, sigma, V);
+    eps = log_strain(sigma);
+  }
+};
 }  // namespace
 
 double DruckerPrager::energy(const Mat3 &F) const {
-  Mat3 U, V;
-  Vec3 s;
-  svd3(F, U, s, V);
-  const Vec3 e = log_strain(s);
-  const double tr = e.sum();
-  return mu_ * e.squaredNorm() + 0.5 * lambda_ * tr * tr;
+  const Principal f(F);
+  const double tr = f.eps.sum();
+  return mu_ * f.eps.squaredNorm() + 0.5 * lambda_ * tr * tr;
 }
 
 Mat3 DruckerPrager::first_piola(const Mat3 &F) const {
-  Mat3 U, V;
-  Vec3 s;
-  svd3(F, U, s, V);
-  const Vec3 e = log_strain(s);
-  const double tr = e.sum();
+  const Principal f(F);
+  const double tr = f.eps.sum();
   Vec3 p;
-  for (int k = 0; k < 3; ++k) p(k) = (2.0 * mu_ * e(k) + lambda_ * tr) / std::max(s(k), kMinSigma);
-  return U * p.asDiagonal() * V.transpose();
+  for (int k = 0; k < 3; ++k) p(k) = (2.0 * mu_ * f.eps(k) + lambda_ * tr) / std::max(f.sigma(k), kMinSigma);
+  return f.U * p.asDiagonal() * f.V.transpose();
 }
 
 Mat3 DruckerPrager::kirchhoff(const Mat3 &F) const {
-  Mat3 U, V;
-  Vec3 s;
-  svd3(F, U, s, V);
-  const Vec3 e = log_strain(s);
-  const double tr = e.sum();
-  const Vec3 t = 2.0 * mu_ * e + Vec3::Constant(lambda_ * tr);
-  return U * t.asDiagonal() * U.transpose();
+  const Principal f(F);
+  const Vec3 t = 2.0 * mu_ * f.eps + Vec3::Constant(lambda_ * f.eps.sum());
+  return f.U * t.asDiagonal() * f.U.transpose();
 }
 
 Mat3 DruckerPrager::cauchy(const Mat3 &F) const { return kirchhoff(F) / F.determinant(); }
 
 ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
-  Mat3 U, V;
-  Vec3 s;
-  svd3(F, U, s, V);
-  const Vec3 e_trial = log_strain(s);
+  const Principal f(F);
+  const Mat3 &U = f.U, &V = f.V;
+  const Vec3 &e_trial = f.eps;
   Vec3 e = e_trial;
   // Volume correction: volume gained at the tip earlier is given back before the state is judged.
   if (p_.volume_correction) e.array() += vc / 3.0;
