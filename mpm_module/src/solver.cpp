@@ -200,34 +200,41 @@ void Solver::g2p(ParticleViews &p, double dt) {
   for (std::size_t n = 0; n < p.count; ++n) {
     const double *x = p.x[n];
     const Axis<K> ax(x[0], o[0], h, inv_h), ay(x[1], o[1], h, inv_h), az(x[2], o[2], h, inv_h);
+    // The stencil is a tensor product, so sums over z are taken first per (a, b) row and the x and y
+    // factors applied once per row: 9 multiply-adds per node instead of 24, and few live accumulators.
     double vp[3] = {0, 0, 0}, dv[3] = {0, 0, 0}, B[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
     for (int a = 0; a < W; ++a) {
       const double dxa = ax.dx0 + a * h;
       for (int b = 0; b < W; ++b) {
         const double dxb = ay.dx0 + b * h;
-        const double wab = ax.w[a] * ay.w[b], gxab = ax.dw[a] * ay.w[b], gyab = ax.w[a] * ay.dw[b];
+        double r[3] = {0, 0, 0}, rd[3] = {0, 0, 0}, rx[3] = {0, 0, 0}, ro[3] = {0, 0, 0};
         for (int c = 0; c < W; ++c) {
-          const double dxc = az.dx0 + c * h;
-          const double wt = wab * az.w[c];
-          const double gx = gxab * az.w[c], gy = gyab * az.w[c], gz = wab * az.dw[c];
+          const double wc = az.w[c], dwc = az.dw[c], xc = (az.dx0 + c * h) * wc;
           const GridNode &node = grid_.at(ax.base + a, ay.base + b, az.base + c);
           const double *vi = node.velocity;
           for (int d = 0; d < 3; ++d) {
-            vp[d] += wt * vi[d];
-            G[3 * d + 0] += vi[d] * gx;
-            G[3 * d + 1] += vi[d] * gy;
-            G[3 * d + 2] += vi[d] * gz;
+            r[d] += wc * vi[d];    // sum_c w_c v
+            rd[d] += dwc * vi[d];  // sum_c w_c' v
+            rx[d] += xc * vi[d];   // sum_c w_c dx_c v
           }
-          if (apic && quadratic) {
-            for (int d = 0; d < 3; ++d) {
-              const double wv = wt * vi[d];
-              B[3 * d + 0] += wv * dxa;
-              B[3 * d + 1] += wv * dxb;
-              B[3 * d + 2] += wv * dxc;
-            }
-          } else if (!apic) {
-            for (int d = 0; d < 3; ++d) dv[d] += wt * (vi[d] - node.velocity_old[d]);
+          if (!apic)
+            for (int d = 0; d < 3; ++d) ro[d] += wc * node.velocity_old[d];
+        }
+        const double wab = ax.w[a] * ay.w[b], gxab = ax.dw[a] * ay.w[b], gyab = ax.w[a] * ay.dw[b];
+        for (int d = 0; d < 3; ++d) {
+          vp[d] += wab * r[d];
+          G[3 * d + 0] += gxab * r[d];
+          G[3 * d + 1] += gyab * r[d];
+          G[3 * d + 2] += wab * rd[d];
+        }
+        if (apic && quadratic) {
+          for (int d = 0; d < 3; ++d) {
+            B[3 * d + 0] += wab * dxa * r[d];
+            B[3 * d + 1] += wab * dxb * r[d];
+            B[3 * d + 2] += wab * rx[d];
           }
+        } else if (!apic) {
+          for (int d = 0; d < 3; ++d) dv[d] += wab * (r[d] - ro[d]);
         }
       }
     }

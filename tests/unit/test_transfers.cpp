@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <vector>
 
 #include "mpm/errors.h"
 #include "mpm/solver.h"
@@ -88,6 +89,40 @@ TEST_P(TransferTest, RoundTripConservesMomenta) {
 
 INSTANTIATE_TEST_SUITE_P(Kernels, TransferTest,
                          ::testing::Values(mpm::KernelType::QuadraticBSpline, mpm::KernelType::Linear));
+
+// PIC/FLIP: PIC (flip 0) hands the grid's momentum back to the points exactly; FLIP (flip 1) with no
+// velocity change on the grid leaves every point's velocity as it was.
+TEST(Transfers, PicFlipBlendLimits) {
+  for (double flip : {0.0, 1.0}) {
+    mpm::SolverParams sp;
+    sp.h = 0.05;
+    sp.transfer = mpm::TransferScheme::PicFlip;
+    sp.flip_fraction = flip;
+    sp.plasticity = false;
+    mpm::Solver solver(sp, material(), single_rank_box());
+    mpm::ParticleStore store;
+    std::mt19937 rng(8);
+    fill_random(store, rng, 400);
+    auto p = store.views();
+    std::vector<double> v0(p.v[0], p.v[0] + 3 * p.count);
+    solver.particles_to_grid(p);
+    const Moments g = grid_moments(solver, false);
+    solver.grid_update(0.0);
+    solver.grid_to_particles(p, 0.0);
+    Eigen::Vector3d mom = Eigen::Vector3d::Zero();
+    double max_change = 0;
+    for (std::size_t i = 0; i < p.count; ++i) {
+      mom += *p.mass[i] * Eigen::Map<Eigen::Vector3d>(p.v[i]);
+      for (int d = 0; d < 3; ++d) max_change = std::max(max_change, std::abs(p.v[i][d] - v0[3 * i + d]));
+    }
+    if (flip == 0.0) {
+      EXPECT_LT((mom - g.p).norm(), 1e-12 * g.p.norm());
+      EXPECT_GT(max_change, 0.1);  // PIC smooths random velocities
+    } else {
+      EXPECT_LT(max_change, 1e-14);
+    }
+  }
+}
 
 // Internal forces are equal and opposite: they sum to zero on the grid for any stress state.
 TEST(Transfers, InternalForcesSumToZero) {
