@@ -1,6 +1,7 @@
 #include "mpm/constitutive.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -138,7 +139,36 @@ Mat3 DruckerPrager::kirchhoff(const Mat3 &F) const {
 
 Mat3 DruckerPrager::cauchy(const Mat3 &F) const { return kirchhoff(F) / F.determinant(); }
 
+bool DruckerPrager::elastic_by_series(const Mat3 &F, double q, double vc, Mat3 *tau) const {
+  if (p_.volume_correction && vc != 0.0) return false;
+  const Mat3 X = F * F.transpose() - Mat3::Identity();
+  const double xn = X.norm();  // Frobenius norm, >= the spectral radius the series converges with
+  constexpr double kRadius = 0.05;
+  if (xn > kRadius) return false;
+  // log(I + X) = X - X^2/2 + X^3/3 - ...; the term after the last one kept is below 1e-17 |X|.
+  int terms = 1;
+  if (xn > 0.0) terms = std::min(16, std::max(1, static_cast<int>(std::ceil(std::log(1e-17) / std::log(xn)))));
+  Mat3 S = Mat3::Identity() / terms;
+  for (int k = terms - 1; k >= 1; --k) S = Mat3::Identity() / k - X * S;
+  Mat3 eps = 0.5 * (X * S);
+  eps = 0.5 * (eps + eps.transpose());
+  const double tr = eps.trace();
+  if (tr >= apex_trace(q)) return false;
+  const Mat3 dev = eps - (tr / 3.0) * Mat3::Identity();
+  const double dgamma = dev.norm() + (3.0 * lambda_ + 2.0 * mu_) / (2.0 * mu_) * (tr - apex_trace(q)) * alpha(q);
+  if (dgamma > 0.0) return false;
+  if (tau) *tau = 2.0 * mu_ * eps + (lambda_ * tr) * Mat3::Identity();
+  return true;
+}
+
+double DruckerPrager::apex_trace(double q) const {
+  if (p_.cohesion > 0.0 && p_.hardening)
+    return p_.cohesion / std::tan(friction_angle_deg(q) * kPi / 180.0) / bulk_modulus();
+  return apex_trace_const_;
+}
+
 ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
+  if (elastic_by_series(F, q, vc, tau)) return ReturnCase::Elastic;
   const Principal f(F);
   const Mat3 &U = f.U, &V = f.V;
   const Vec3 &e_trial = f.eps;
@@ -148,11 +178,7 @@ ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) con
   const double tr = e.sum();
   const double alpha_q = alpha(q);
   // Cone apex in trace of strain: tensile strength c cot(phi) over the bulk modulus.
-  double tr_apex = apex_trace_const_;
-  if (p_.cohesion > 0.0 && p_.hardening) {
-    const double tanphi = std::tan(friction_angle_deg(q) * kPi / 180.0);
-    tr_apex = (p_.cohesion / tanphi) / bulk_modulus();
-  }
+  const double tr_apex = apex_trace(q);
   const Vec3 dev = e - Vec3::Constant(tr / 3.0);
   const double dev_norm = dev.norm();
 

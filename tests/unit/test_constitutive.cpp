@@ -221,6 +221,40 @@ TEST(DruckerPrager, VolumeCorrectionRemembersVolumeGainedAtTheTip) {
   EXPECT_LT(tau.norm(), 1e-9);
 }
 
+// The series shortcut gives the SVD route's stress to round-off, and only claims elastic states.
+TEST(DruckerPrager, SmallStrainSeriesMatchesTheSvdRoute) {
+  mpm::DruckerPrager law(sand());
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int elastic = 0, declined = 0;
+  for (int t = 0; t < 4000; ++t) {
+    const double size = std::pow(10.0, -4.0 + 2.5 * (u(rng) + 1) / 2);  // strains 1e-4 .. 3e-2
+    Mat3 E = Mat3::Zero();
+    for (int i = 0; i < 9; ++i) E(i) = size * u(rng);
+    // Mostly compressive so that both elastic and plastic states occur.
+    const Mat3 F = random_rotation(rng) * (Mat3::Identity() + E - 2 * size * Mat3::Identity());
+    Mat3 tau_series;
+    const bool took = law.elastic_by_series(F, 0.0, 0.0, &tau_series);
+    Mat3 Fp = F, tau_svd;
+    double q = 0, vc = 0;
+    const auto rc = law.project(Fp, q, vc, &tau_svd);
+    const Mat3 tau_exact = law.kirchhoff(F);
+    if (took) {
+      ++elastic;
+      EXPECT_EQ(rc, mpm::ReturnCase::Elastic);
+      EXPECT_LT((tau_series - tau_exact).norm(), 1e-11 * tau_exact.norm() + 1e-9);
+    } else {
+      ++declined;
+      if (rc == mpm::ReturnCase::Elastic) {
+        // Declined only above the series radius |F F^T - I| > 0.05.
+        EXPECT_GT((F * F.transpose() - Mat3::Identity()).norm(), 0.05);
+      }
+    }
+  }
+  EXPECT_GT(elastic, 500);
+  EXPECT_GT(declined, 500);
+}
+
 TEST(DruckerPragerParams, OutOfRangeValuesNameTheParameter) {
   auto p = sand();
   p.poisson = 0.5;

@@ -62,6 +62,12 @@ class DruckerPrager {
   /// As project(), and writes the Kirchhoff stress of the projected F to *tau (one SVD for both).
   ReturnCase project(Mat3 &F, double &q, double &vc, Mat3 *tau) const;
 
+  /// Small-strain shortcut of project(): when |F F^T - I| <= 0.05 the Hencky strain eps = log(F F^T)/2
+  /// comes from its power series (terms until the remainder is below round-off), with no SVD. If that
+  /// state lies inside the cone, writes its Kirchhoff stress to *tau and returns true; otherwise (or
+  /// with a pending volume correction) returns false and project() takes the SVD route.
+  bool elastic_by_series(const Mat3 &F, double q, double vc, Mat3 *tau) const;
+
   /// Inverse of the law: the symmetric elastic stretch whose Cauchy stress is sigma (after projecting
   /// sigma onto the yield surface at hardening state q when it lies outside). *projected tells which.
   Mat3 elastic_state_from_cauchy(const Mat3 &sigma, double q, bool *projected = nullptr) const;
@@ -70,6 +76,8 @@ class DruckerPrager {
   Mat3 hencky_stretch_from_cauchy(const Mat3 &sigma) const;
 
  private:
+  double apex_trace(double q) const;  ///< strain trace of the cone apex, c cot(phi) / K
+
   DruckerPragerParams p_;
   double mu_, lambda_;
   double alpha_const_;     ///< alpha without hardening (sin() once, not per point and step)
