@@ -139,75 +139,104 @@ Mat3 DruckerPrager::kirchhoff(const Mat3 &F) const {
 
 Mat3 DruckerPrager::cauchy(const Mat3 &F) const { return kirchhoff(F) / F.determinant(); }
 
-bool DruckerPrager::elastic_by_series(const Mat3 &F, double q, double vc, Mat3 *tau) const {
-  if (p_.volume_correction && vc != 0.0) return false;
-  const Mat3 X = F * F.transpose() - Mat3::Identity();
-  const double xn = X.norm();  // Frobenius norm, >= the spectral radius the series converges with
-  constexpr double kRadius = 0.05;
-  if (xn > kRadius) return false;
-  // log(I + X) = X - X^2/2 + X^3/3 - ...; the term after the last one kept is below 1e-17 |X|.
-  int terms = 1;
-  if (xn > 0.0) terms = std::min(16, std::max(1, static_cast<int>(std::ceil(std::log(1e-17) / std::log(xn)))));
-  Mat3 S = Mat3::Identity() / terms;
-  for (int k = terms - 1; k >= 1; --k) S = Mat3::Identity() / k - X * S;
-  Mat3 eps = 0.5 * (X * S);
-  eps = 0.5 * (eps + eps.transpose());
-  const double tr = eps.trace();
-  if (tr >= apex_trace(q)) return false;
-  const Mat3 dev = eps - (tr / 3.0) * Mat3::Identity();
-  const double dgamma = dev.norm() + (3.0 * lambda_ + 2.0 * mu_) / (2.0 * mu_) * (tr - apex_trace(q)) * alpha(q);
-  if (dgamma > 0.0) return false;
-  if (tau) *tau = 2.0 * mu_ * eps + (lambda_ * tr) * Mat3::Identity();
-  return true;
-}
-
 double DruckerPrager::apex_trace(double q) const {
   if (p_.cohesion > 0.0 && p_.hardening)
     return p_.cohesion / std::tan(friction_angle_deg(q) * kPi / 180.0) / bulk_modulus();
   return apex_trace_const_;
 }
 
-ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
-  if (elastic_by_series(F, q, vc, tau)) return ReturnCase::Elastic;
-  const Principal f(F);
-  const Mat3 &U = f.U, &V = f.V;
-  const Vec3 &e_trial = f.eps;
-  Vec3 e = e_trial;
-  // Volume correction: volume gained at the tip earlier is given back before the state is judged.
-  if (p_.volume_correction) e.array() += vc / 3.0;
-  const double tr = e.sum();
-  const double alpha_q = alpha(q);
-  // Cone apex in trace of strain: tensile strength c cot(phi) over the bulk modulus.
-  const double tr_apex = apex_trace(q);
-  const Vec3 dev = e - Vec3::Constant(tr / 3.0);
-  const double dev_norm = dev.norm();
+namespace {
 
-  ReturnCase result;
-  Vec3 e_new;
+inline double trace_of(const Vec3 &e) { return e.sum(); }
+inline double trace_of(const Mat3 &e) { return e.trace(); }
+inline Vec3 isotropic(const Vec3 &, double s) { return Vec3::Constant(s); }
+inline Mat3 isotropic(const Mat3 &, double s) { return s * Mat3::Identity(); }
+
+// Klar et al.'s projection of a trial Hencky strain, given as principal values or as the symmetric
+// tensor itself (traces and Frobenius norms agree, and the return keeps the principal directions).
+template <class E>
+ReturnCase project_strain(const E &e, double tr_apex, double alpha, double lambda, double mu, E &e_new,
+                          double &dq) {
+  const double tr = trace_of(e);
   if (tr >= tr_apex) {
-    e_new = Vec3::Constant(tr_apex / 3.0);
-    q += (e - e_new).norm();
-    result = ReturnCase::Tip;
-  } else {
-    const double dgamma = dev_norm + (3.0 * lambda_ + 2.0 * mu_) / (2.0 * mu_) * (tr - tr_apex) * alpha_q;
-    if (dgamma <= 0.0) {
-      if (p_.volume_correction && vc != 0.0) {
-        // The shifted state is admissible: it becomes the elastic state and the correction is used up.
-        F = U * e.array().exp().matrix().asDiagonal() * V.transpose();
-        vc = 0.0;
-      }
-      if (tau) *tau = U * (2.0 * mu_ * e + Vec3::Constant(lambda_ * e.sum())).asDiagonal() * U.transpose();
-      return ReturnCase::Elastic;
-    }
-    e_new = e - dgamma / dev_norm * dev;
-    q += dgamma;
-    result = ReturnCase::Cone;
+    e_new = isotropic(e, tr_apex / 3.0);
+    dq = (e - e_new).norm();
+    return ReturnCase::Tip;
   }
+  const E dev = e - isotropic(e, tr / 3.0);
+  const double dev_norm = dev.norm();
+  const double dgamma = dev_norm + (3.0 * lambda + 2.0 * mu) / (2.0 * mu) * (tr - tr_apex) * alpha;
+  if (dgamma <= 0.0) {
+    e_new = e;
+    dq = 0.0;
+    return ReturnCase::Elastic;
+  }
+  e_new = e - dgamma / dev_norm * dev;
+  dq = dgamma;
+  return ReturnCase::Cone;
+}
+
+// Number of series terms after which the next one, r^n / n (log) or r^n / n! (exp), is below 1e-17 r.
+int log_terms(double r) { return r > 0.0 ? std::min(24, std::max(1, int(std::ceil(std::log(1e-17) / std::log(r))))) : 1; }
+int exp_terms(double r) {
+  int n = 1;
+  for (double t = r; t > 1e-17 * std::max(r, 1e-300) && n < 30; t *= r / (n + 1)) ++n;
+  return n;
+}
+
+// log(I + X) = X - X^2/2 + X^3/3 - ... (Horner), for |X| well below 1.
+Mat3 log_series(const Mat3 &X, double xn) {
+  const int n = log_terms(xn);
+  Mat3 S = Mat3::Identity() / n;
+  for (int k = n - 1; k >= 1; --k) S = Mat3::Identity() / k - X * S;
+  return X * S;
+}
+
+// exp(A) = I + A (I + A/2 (I + A/3 (...))) (Horner), for small |A|.
+Mat3 exp_series(const Mat3 &A) {
+  const int n = exp_terms(A.norm());
+  Mat3 S = Mat3::Identity();
+  for (int k = n; k >= 1; --k) S = Mat3::Identity() + (A * S) / k;
+  return S;
+}
+
+}  // namespace
+
+ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
+  // Small strains (|F F^T - I| <= 0.05, nearly every state of a granular continuum): the Hencky strain
+  // tensor is log(F F^T)/2 by its series and the return is done on it directly, with F_new =
+  // exp(eps_new - eps_trial) F (the two commute). No SVD, log or exp of principal values.
+  constexpr double kSeriesRadius = 0.05;
+  const Mat3 X = F * F.transpose() - Mat3::Identity();
+  const double xn = X.norm();  // Frobenius norm >= spectral radius, which the series needs below 1
+  if (xn > kSeriesRadius) return project_svd(F, q, vc, tau);
+  Mat3 e_trial = 0.5 * log_series(X, xn);
+  e_trial = 0.5 * (e_trial + e_trial.transpose());
+  const double shift = p_.volume_correction ? vc / 3.0 : 0.0;
+  const Mat3 e = e_trial + shift * Mat3::Identity();
+  Mat3 e_new;
+  double dq;
+  const ReturnCase rc = project_strain(e, apex_trace(q), alpha(q), lambda_, mu_, e_new, dq);
+  q += dq;
+  if (rc != ReturnCase::Elastic || shift != 0.0) F = exp_series(e_new - e_trial) * F;
   // Tampubolon et al. 2017: v_c += log det F_trial - log det F_new.
-  if (p_.volume_correction) vc += e_trial.sum() - e_new.sum();
-  F = U * e_new.array().exp().matrix().asDiagonal() * V.transpose();
-  if (tau) *tau = U * (2.0 * mu_ * e_new + Vec3::Constant(lambda_ * e_new.sum())).asDiagonal() * U.transpose();
-  return result;
+  if (p_.volume_correction) vc += e_trial.trace() - e_new.trace();
+  if (tau) *tau = 2.0 * mu_ * e_new + (lambda_ * e_new.trace()) * Mat3::Identity();
+  return rc;
+}
+
+ReturnCase DruckerPrager::project_svd(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
+  const Principal f(F);
+  const Vec3 e = f.eps + Vec3::Constant(p_.volume_correction ? vc / 3.0 : 0.0);
+  Vec3 e_new;
+  double dq;
+  const ReturnCase rc = project_strain(e, apex_trace(q), alpha(q), lambda_, mu_, e_new, dq);
+  q += dq;
+  if (p_.volume_correction) vc += f.eps.sum() - e_new.sum();
+  if (rc != ReturnCase::Elastic || e_new != f.eps)
+    F = f.U * e_new.array().exp().matrix().asDiagonal() * f.V.transpose();
+  if (tau) *tau = f.U * (2.0 * mu_ * e_new + Vec3::Constant(lambda_ * e_new.sum())).asDiagonal() * f.U.transpose();
+  return rc;
 }
 
 namespace {

@@ -221,38 +221,39 @@ TEST(DruckerPrager, VolumeCorrectionRemembersVolumeGainedAtTheTip) {
   EXPECT_LT(tau.norm(), 1e-9);
 }
 
-// The series shortcut gives the SVD route's stress to round-off, and only claims elastic states.
-TEST(DruckerPrager, SmallStrainSeriesMatchesTheSvdRoute) {
-  mpm::DruckerPrager law(sand());
+// Below |F F^T - I| = 0.05 project() works on the strain tensor by series; it must agree with the SVD
+// route in every branch (elastic, cone, tip), with and without cohesion and volume correction.
+TEST(DruckerPrager, SeriesReturnMatchesTheSvdRoute) {
   std::mt19937 rng(29);
   std::uniform_real_distribution<double> u(-1, 1);
-  int elastic = 0, declined = 0;
-  for (int t = 0; t < 4000; ++t) {
-    const double size = std::pow(10.0, -4.0 + 2.5 * (u(rng) + 1) / 2);  // strains 1e-4 .. 3e-2
-    Mat3 E = Mat3::Zero();
-    for (int i = 0; i < 9; ++i) E(i) = size * u(rng);
-    // Mostly compressive so that both elastic and plastic states occur.
-    const Mat3 F = random_rotation(rng) * (Mat3::Identity() + E - 2 * size * Mat3::Identity());
-    Mat3 tau_series;
-    const bool took = law.elastic_by_series(F, 0.0, 0.0, &tau_series);
-    Mat3 Fp = F, tau_svd;
-    double q = 0, vc = 0;
-    const auto rc = law.project(Fp, q, vc, &tau_svd);
-    const Mat3 tau_exact = law.kirchhoff(F);
-    if (took) {
-      ++elastic;
-      EXPECT_EQ(rc, mpm::ReturnCase::Elastic);
-      EXPECT_LT((tau_series - tau_exact).norm(), 1e-11 * tau_exact.norm() + 1e-9);
-    } else {
-      ++declined;
-      if (rc == mpm::ReturnCase::Elastic) {
-        // Declined only above the series radius |F F^T - I| > 0.05.
-        EXPECT_GT((F * F.transpose() - Mat3::Identity()).norm(), 0.05);
-      }
+  for (int variant = 0; variant < 3; ++variant) {
+    auto params = sand();
+    if (variant == 1) params.cohesion = 50.0;
+    if (variant == 2) params.volume_correction = true;
+    mpm::DruckerPrager law(params);
+    int count[3] = {0, 0, 0};
+    for (int t = 0; t < 3000; ++t) {
+      const double size = std::pow(10.0, -4.0 + 1.7 * (u(rng) + 1) / 2);  // strains 1e-4 .. 5e-3
+      Mat3 E = Mat3::Zero();
+      for (int i = 0; i < 9; ++i) E(i) = size * u(rng);
+      // Thirds: mean tension (tip), strong compression (mostly elastic), weak compression (cone).
+      const double squeeze = (t % 3 == 0 ? -1.0 : t % 3 == 1 ? 2.0 : 0.2) * size;
+      const Mat3 F0 = random_rotation(rng) * (Mat3::Identity() + E - squeeze * Mat3::Identity());
+      ASSERT_LE((F0 * F0.transpose() - Mat3::Identity()).norm(), 0.05);
+      Mat3 Fa = F0, Fb = F0, ta, tb;
+      double qa = 0.1, qb = 0.1, va = variant == 2 ? 0.3 * size : 0.0, vb = va;
+      const auto ra = law.project(Fa, qa, va, &ta);
+      const auto rb = law.project_svd(Fb, qb, vb, &tb);
+      ASSERT_EQ(ra, rb);
+      ++count[static_cast<int>(ra)];
+      EXPECT_LT((Fa - Fb).norm(), 1e-13);
+      EXPECT_LT((ta - tb).norm(), 1e-9 * std::max(1.0, tb.norm()));
+      EXPECT_NEAR(qa, qb, 1e-14);
+      EXPECT_NEAR(va, vb, 1e-14);
     }
+    // Every branch is exercised.
+    for (int c = 0; c < 3; ++c) EXPECT_GT(count[c], 100) << "variant " << variant << " branch " << c;
   }
-  EXPECT_GT(elastic, 500);
-  EXPECT_GT(declined, 500);
 }
 
 TEST(DruckerPragerParams, OutOfRangeValuesNameTheParameter) {

@@ -62,11 +62,9 @@ class DruckerPrager {
   /// As project(), and writes the Kirchhoff stress of the projected F to *tau (one SVD for both).
   ReturnCase project(Mat3 &F, double &q, double &vc, Mat3 *tau) const;
 
-  /// Small-strain shortcut of project(): when |F F^T - I| <= 0.05 the Hencky strain eps = log(F F^T)/2
-  /// comes from its power series (terms until the remainder is below round-off), with no SVD. If that
-  /// state lies inside the cone, writes its Kirchhoff stress to *tau and returns true; otherwise (or
-  /// with a pending volume correction) returns false and project() takes the SVD route.
-  bool elastic_by_series(const Mat3 &F, double q, double vc, Mat3 *tau) const;
+  /// The same projection through the SVD of F, valid at any strain. project() uses it above
+  /// |F F^T - I| = 0.05 and its own series form (same result to ~1e-12) below.
+  ReturnCase project_svd(Mat3 &F, double &q, double &vc, Mat3 *tau) const;
 
   /// Inverse of the law: the symmetric elastic stretch whose Cauchy stress is sigma (after projecting
   /// sigma onto the yield surface at hardening state q when it lies outside). *projected tells which.
