@@ -13,9 +13,11 @@ SeedResult seed_box(ParticleStore &store, const Decomposition &dec, const double
   if (!(density > 0)) throw ParameterError("density", density, "(0, inf)");
   const double ds = h / ppc;
   long n0[3], n1[3];
+  // Sub-cell i has its centre at origin + (i + 1/2) ds; keep the centres in [lo, hi). The 1e-9 guards
+  // boxes aligned with the lattice against round-off.
   for (int d = 0; d < 3; ++d) {
-    n0[d] = static_cast<long>(std::floor((lo[d] - origin[d]) / ds + 1e-9));
-    n1[d] = static_cast<long>(std::ceil((hi[d] - origin[d]) / ds - 1e-9));
+    n0[d] = static_cast<long>(std::ceil((lo[d] - origin[d]) / ds - 0.5 - 1e-9));
+    n1[d] = static_cast<long>(std::ceil((hi[d] - origin[d]) / ds - 0.5 - 1e-9));
   }
   const long ny = n1[1] - n0[1], nz = n1[2] - n0[2];
   const double zero[3] = {0, 0, 0};

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "mpm/errors.h"
+#include "mpm/seeding.h"
 #include "mpm/solver.h"
 
 namespace {
@@ -174,6 +175,29 @@ TEST(Solver, PointOutsideItsSubdomainIsAnError) {
   const double x[3] = {1.2, 0.5, 0.5}, v[3] = {0, 0, 0};
   store.add(x, v, 1.0, 1e-3);
   EXPECT_THROW(solver.particles_to_grid(store.views()), mpm::DomainError);
+}
+
+}  // namespace
+
+namespace {
+
+// Seeding keeps only sub-cell centres inside the box, aligned with the lattice or not.
+TEST(Seeding, PointsLieInsideTheBox) {
+  const auto dec = single_rank_box();
+  const double origin[3] = {0, 0, 0};
+  const double h = 0.03, ds = h / 2;
+  const double lo[3] = {0.25, 0.1, 0.2}, hi[3] = {0.55, 0.4, 0.5};  // 0.25 is not a multiple of ds
+  mpm::ParticleStore store;
+  const auto r = mpm::seed_box(store, dec, origin, h, 2, lo, hi, 1000.0);
+  auto p = store.views();
+  for (std::size_t i = 0; i < p.count; ++i)
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_GE(p.x[i][d], lo[d]);
+      EXPECT_LT(p.x[i][d], hi[d]);
+    }
+  // 0.3 m / 0.015 m = 20 centres per axis.
+  EXPECT_EQ(r.local, 20u * 20u * 20u);
+  EXPECT_DOUBLE_EQ(r.volume_each, ds * ds * ds);
 }
 
 }  // namespace
