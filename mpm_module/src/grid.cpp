@@ -55,11 +55,11 @@ int32_t SparseGrid::activate(std::size_t b) {
 
 const GridNode *SparseGrid::find(int i, int j, int k) const {
   if (!in_box(i, j, k)) return nullptr;
-  const int li = i - box_lo_[0], lj = j - box_lo_[1], lk = k - box_lo_[2];
-  const std::size_t b = (static_cast<std::size_t>(li / kBlock) * nblk_[1] + lj / kBlock) * nblk_[2] + lk / kBlock;
+  std::size_t b;
+  unsigned offset;
+  locate(i, j, k, b, offset);
   const int32_t id = table_[b];
-  if (id < 0) return nullptr;
-  return &blocks_[id][((li % kBlock) * kBlock + lj % kBlock) * kBlock + lk % kBlock];
+  return id < 0 ? nullptr : &blocks_[id][offset];
 }
 
 void SparseGrid::clear() {

@@ -24,7 +24,7 @@ struct GridNode {
 
 class SparseGrid {
  public:
-  static constexpr int kBlock = 4;  ///< nodes per block edge (touch() hard-codes 4 as shifts and masks)
+  static constexpr int kBlock = 4;  ///< nodes per block edge (locate() hard-codes 4 as shifts and masks)
   static constexpr int kBlockNodes = kBlock * kBlock * kBlock;
 
   /// origin and spacing h are global; ghost_nodes is the ghost layer width in nodes.
@@ -52,20 +52,20 @@ class SparseGrid {
 
   /// Node at global index, allocating its block on first touch. The index must be in_box.
   GridNode &touch(int i, int j, int k) {
-    // Box-local indices are non-negative for in_box nodes, so shifts and masks replace / and %.
-    const unsigned li = static_cast<unsigned>(i - box_lo_[0]), lj = static_cast<unsigned>(j - box_lo_[1]),
-                   lk = static_cast<unsigned>(k - box_lo_[2]);
-    const std::size_t b = (static_cast<std::size_t>(li >> 2) * nblk_[1] + (lj >> 2)) * nblk_[2] + (lk >> 2);
+    std::size_t b;
+    unsigned offset;
+    locate(i, j, k, b, offset);
     int32_t id = table_[b];
     if (id < 0) id = activate(b);
-    return blocks_[id][((li & 3u) << 4) | ((lj & 3u) << 2) | (lk & 3u)];
+    return blocks_[id][offset];
   }
+
   /// Node at global index whose block is known to exist (a node that particles_to_grid touched).
   const GridNode &at(int i, int j, int k) const {
-    const unsigned li = static_cast<unsigned>(i - box_lo_[0]), lj = static_cast<unsigned>(j - box_lo_[1]),
-                   lk = static_cast<unsigned>(k - box_lo_[2]);
-    const std::size_t b = (static_cast<std::size_t>(li >> 2) * nblk_[1] + (lj >> 2)) * nblk_[2] + (lk >> 2);
-    return blocks_[table_[b]][((li & 3u) << 4) | ((lj & 3u) << 2) | (lk & 3u)];
+    std::size_t b;
+    unsigned offset;
+    locate(i, j, k, b, offset);
+    return blocks_[table_[b]][offset];
   }
   /// Node at global index if its block exists, else nullptr.
   const GridNode *find(int i, int j, int k) const;
@@ -90,6 +90,14 @@ class SparseGrid {
   std::size_t allocated_bytes() const;
 
  private:
+  /// Block-table index and in-block offset of a node in the box. Box-local indices are non-negative,
+  /// so shifts and masks replace / and % (kBlock = 4).
+  void locate(int i, int j, int k, std::size_t &block, unsigned &offset) const {
+    const unsigned li = static_cast<unsigned>(i - box_lo_[0]), lj = static_cast<unsigned>(j - box_lo_[1]),
+                   lk = static_cast<unsigned>(k - box_lo_[2]);
+    block = (static_cast<std::size_t>(li >> 2) * nblk_[1] + (lj >> 2)) * nblk_[2] + (lk >> 2);
+    offset = ((li & 3u) << 4) | ((lj & 3u) << 2) | (lk & 3u);
+  }
   int32_t activate(std::size_t table_index);
 
   double origin_[3];
