@@ -264,10 +264,14 @@ Mat3 DruckerPrager::hencky_stretch_from_cauchy(const Mat3 &sigma_in) const {
   if (!kirchhoff_scale(eig.eigenvalues().sum(), bulk_modulus(), J))
     throw ParameterError("mean Cauchy stress", eig.eigenvalues().sum() / 3.0,
                          "below bulk modulus / (3 e) for an elastic state");
-  const Vec3 t = J * eig.eigenvalues();
+  return stretch_from_principal_kirchhoff(eig.eigenvectors(), J * eig.eigenvalues());
+}
+
+Mat3 DruckerPrager::stretch_from_principal_kirchhoff(const Mat3 &Q, const Vec3 &t) const {
+  // Invert tau = 2 mu eps + lambda tr(eps) I in the principal frame Q.
   const double tr_eps = t.sum() / (3.0 * bulk_modulus());
   const Vec3 eps = (t - Vec3::Constant(lambda_ * tr_eps)) / (2.0 * mu_);
-  return eig.eigenvectors() * eps.array().exp().matrix().asDiagonal() * eig.eigenvectors().transpose();
+  return Q * eps.array().exp().matrix().asDiagonal() * Q.transpose();
 }
 
 Mat3 DruckerPrager::elastic_state_from_cauchy(const Mat3 &sigma_in, double q, bool *projected) const {
@@ -280,8 +284,7 @@ Mat3 DruckerPrager::elastic_state_from_cauchy(const Mat3 &sigma_in, double q, bo
   // More tension than any elastic state can carry: the tip projection below takes over.
   if (!kirchhoff_scale(sc.sum(), kappa, J)) J = std::exp(1.0);
   Vec3 t = J * sc;  // principal Kirchhoff stresses
-  double t_apex = 0.0;
-  if (p_.cohesion > 0.0) t_apex = p_.cohesion / std::tan(friction_angle_deg(q) * kPi / 180.0);
+  const double t_apex = apex_trace(q) * kappa;  // c cot(phi), the apex in mean Kirchhoff stress
   const double alpha_q = alpha(q);
   const double tm = t.sum() / 3.0;
   const Vec3 tdev = t - Vec3::Constant(tm);
@@ -297,10 +300,7 @@ Mat3 DruckerPrager::elastic_state_from_cauchy(const Mat3 &sigma_in, double q, bo
     was_projected = true;
   }
   if (projected) *projected = was_projected;
-  // Invert tau = 2 mu eps + lambda tr(eps) I in the principal frame.
-  const double tr_eps = t.sum() / (3.0 * kappa);
-  const Vec3 eps = (t - Vec3::Constant(lambda_ * tr_eps)) / (2.0 * mu_);
-  return Q * eps.array().exp().matrix().asDiagonal() * Q.transpose();
+  return stretch_from_principal_kirchhoff(Q, t);
 }
 
 }  // namespace mpm

@@ -75,6 +75,8 @@ class DruckerPrager {
 
  private:
   double apex_trace(double q) const;  ///< strain trace of the cone apex, c cot(phi) / K
+  /// Symmetric stretch exp(eps) in frame Q whose principal Kirchhoff stresses are t.
+  Mat3 stretch_from_principal_kirchhoff(const Mat3 &Q, const Vec3 &t) const;
 
   DruckerPragerParams p_;
   double mu_, lambda_;
