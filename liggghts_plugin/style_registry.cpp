@@ -13,21 +13,33 @@
 
 namespace liggghts_hybrid {
 
-void StyleTable::check_new_name(const std::string &kind, const std::string &name) const {
-  for (const auto &f : fixes_)
-    if (kind == "fix" && f.name == name) throw std::logic_error("duplicate fix style " + name);
-  for (const auto &c : computes_)
-    if (kind == "compute" && c.name == name) throw std::logic_error("duplicate compute style " + name);
+namespace {
+
+template <class Style, class Creator>
+void append_unique(std::vector<Style> &list, const char *kind, const std::string &name, Creator create) {
+  for (const auto &st : list)
+    if (st.name == name) throw std::logic_error(std::string("duplicate ") + kind + " style " + name);
+  list.push_back({name, create});
 }
 
-void StyleTable::add_fix(const std::string &name, FixCreator create) {
-  check_new_name("fix", name);
-  fixes_.push_back({name, create});
+// Writes the styles into one of the host's factory maps; a name the host already has is an error.
+template <class Map, class Style>
+void install_styles(LAMMPS_NS::LAMMPS *lmp, Map &map, const std::vector<Style> &styles, const char *kind) {
+  for (const auto &st : styles) {
+    if (map.count(st.name)) {
+      const std::string msg = std::string("liggghts-hybrid: ") + kind + " style " + st.name + " already exists in LIGGGHTS";
+      lmp->error->all(FLERR, msg.c_str());
+    }
+    map[st.name] = st.create;
+  }
 }
+
+}  // namespace
+
+void StyleTable::add_fix(const std::string &name, FixCreator create) { append_unique(fixes_, "fix", name, create); }
 
 void StyleTable::add_compute(const std::string &name, ComputeCreator create) {
-  check_new_name("compute", name);
-  computes_.push_back({name, create});
+  append_unique(computes_, "compute", name, create);
 }
 
 std::string StyleTable::summary() const {
@@ -42,22 +54,8 @@ std::string StyleTable::summary() const {
 }
 
 int StyleTable::install(LAMMPS_NS::LAMMPS *lmp) const {
-  auto &fix_map = detail::fix_factory(*lmp->modify);
-  auto &compute_map = detail::compute_factory(*lmp->modify);
-  for (const auto &f : fixes_) {
-    if (fix_map.count(f.name)) {
-      const std::string msg = "liggghts-hybrid: fix style " + f.name + " already exists in LIGGGHTS";
-      lmp->error->all(FLERR, msg.c_str());
-    }
-    fix_map[f.name] = f.create;
-  }
-  for (const auto &c : computes_) {
-    if (compute_map.count(c.name)) {
-      const std::string msg = "liggghts-hybrid: compute style " + c.name + " already exists in LIGGGHTS";
-      lmp->error->all(FLERR, msg.c_str());
-    }
-    compute_map[c.name] = c.create;
-  }
+  install_styles(lmp, detail::fix_factory(*lmp->modify), fixes_, "fix");
+  install_styles(lmp, detail::compute_factory(*lmp->modify), computes_, "compute");
 
   if (lmp->comm->me == 0) {
     const std::string banner = std::string("liggghts-hybrid ") + version() + ", styles: " + summary() + "\n";

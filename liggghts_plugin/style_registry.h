@@ -53,7 +53,6 @@ class StyleTable {
   int install(LAMMPS_NS::LAMMPS *lmp) const;
 
  private:
-  void check_new_name(const std::string &kind, const std::string &name) const;
   std::vector<FixStyle> fixes_;
   std::vector<ComputeStyle> computes_;
 };

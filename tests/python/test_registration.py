@@ -28,3 +28,15 @@ def test_registered_fix_validates_its_arguments(workdir):
     assert res.returncode != 0
     assert "test/step_counter" in res.stdout + res.stderr
     assert "Fix test/step_counter (id counter): takes no arguments" in res.stdout + res.stderr
+
+
+def test_a_style_name_the_host_has_is_refused(workdir):
+    import os
+    import subprocess
+    from conftest import MPIRUN
+    env = dict(os.environ, LH_TEST_REGISTER_STOCK_NAME="nve/sphere")
+    res = subprocess.run(MPIRUN + ["-np", "2", TESTING, "-in", str(DECKS / "pour_box.in"), "-log", "none"],
+                         cwd=workdir, env=env, capture_output=True, text=True, errors="replace", timeout=120,
+                         stdin=subprocess.DEVNULL)
+    assert res.returncode != 0
+    assert "fix style nve/sphere already exists in LIGGGHTS" in res.stdout + res.stderr
