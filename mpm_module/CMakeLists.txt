@@ -2,6 +2,7 @@
 # Public headers stay C++14-clean so that the LIGGGHTS adapters (C++14) can include them.
 add_library(mpm_module STATIC
   src/boundary.cpp
+  src/coupling.cpp
   src/constitutive.cpp
   src/decomposition.cpp
   src/grid.cpp

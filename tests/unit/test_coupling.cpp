@@ -1,0 +1,214 @@
+// DEM-MPM velocity coupling on one rank: exact momentum conservation, rigid motion, the coverage rule
+// and the common velocity of a uniform mixture.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "mpm/coupling.h"
+#include "mpm/seeding.h"
+#include "mpm/solver.h"
+
+namespace {
+
+mpm::DruckerPragerParams material() {
+  mpm::DruckerPragerParams p;
+  p.youngs = 1e5;
+  p.poisson = 0.3;
+  p.density = 1000;
+  p.friction_angle_deg = 30;
+  return p;
+}
+
+mpm::Decomposition unit_box() {
+  const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  const bool per[3] = {false, false, false};
+  return mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+}
+
+struct Grains {
+  std::vector<double> x, v, m;
+  std::vector<unsigned char> candidate, coupled;
+  void add(const Eigen::Vector3d &p, const Eigen::Vector3d &u, double mass) {
+    for (int d = 0; d < 3; ++d) {
+      x.push_back(p[d]);
+      v.push_back(u[d]);
+    }
+    m.push_back(mass);
+    candidate.push_back(1);
+    coupled.push_back(0);
+  }
+  mpm::GrainViews views() {
+    mpm::GrainViews g;
+    g.count = m.size();
+    g.x = mpm::Vec3View(x.data());
+    g.v = mpm::Vec3View(v.data());
+    g.mass = mpm::ScalarView(m.data());
+    return g;
+  }
+  Eigen::Vector3d momentum() const {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < m.size(); ++i) p += m[i] * Eigen::Vector3d(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+    return p;
+  }
+};
+
+Eigen::Vector3d point_momentum(mpm::ParticleStore &s) {
+  mpm::ParticleViews p = s.views();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < p.count; ++i) sum += p.w(i) * *p.mass[i] * mpm::vec3(p.v, i);
+  return sum;
+}
+
+// One coupled step in the documented stage order.
+void coupled_step(mpm::Solver &s, mpm::Coupling &c, mpm::ParticleStore &store, Grains &g, double dt,
+                  mpm::CouplingSummary *summary = nullptr) {
+  mpm::ParticleViews p = store.views();
+  mpm::GrainViews gv = g.views();
+  s.particles_to_grid(p);
+  s.reverse_exchange();
+  s.grid_update(dt);
+  s.apply_boundary_conditions();
+  s.forward_exchange();
+  const mpm::CouplingSummary sum = c.grains_to_grid(s.grid(), gv, g.candidate.data(), g.coupled.data());
+  if (summary) *summary = sum;
+  c.reverse_exchange();
+  c.constrain(s.grid());
+  s.apply_boundary_conditions();
+  c.adopt_velocity(s.grid());
+  s.forward_exchange();
+  c.forward_exchange();
+  c.grid_to_grains(gv, g.coupled.data(), dt, true);
+  s.grid_to_particles(p, dt);
+  s.return_mapping(p);
+  s.advect(p, dt);
+}
+
+class CouplingTest : public ::testing::TestWithParam<mpm::KernelType> {
+ protected:
+  mpm::SolverParams params() const {
+    mpm::SolverParams sp;
+    sp.h = 0.05;
+    sp.kernel = GetParam();
+    return sp;
+  }
+};
+
+// Random velocities, half-weighted points and grains, some grains outside the material: the sum of
+// both systems' momenta is unchanged to round-off (tolerance 1e-12 of the momentum scale).
+TEST_P(CouplingTest, ConservesTotalMomentum) {
+  mpm::Solver s(params(), material(), unit_box());
+  mpm::Coupling c(s);
+  c.set_decomposition(unit_box());
+  mpm::ParticleStore store;
+  const double lo[3] = {0.3, 0.3, 0.3}, hi[3] = {0.7, 0.7, 0.7};
+  mpm::seed_box(store, unit_box(), s.params().origin, s.params().h, 2, lo, hi, 1000.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> vel(-1, 1), pos(0.25, 0.75), mass(0.01, 0.03);
+  mpm::ParticleViews p = store.views();
+  for (std::size_t i = 0; i < p.count; ++i) {
+    for (int d = 0; d < 3; ++d) p.v[i][d] = vel(rng);
+    *p.weight[i] = 0.5;
+  }
+  Grains g;
+  for (int i = 0; i < 400; ++i)
+    g.add(Eigen::Vector3d(pos(rng), pos(rng), pos(rng)), Eigen::Vector3d(vel(rng), vel(rng), vel(rng)), mass(rng));
+  const Eigen::Vector3d before = point_momentum(store) + g.momentum();
+  mpm::CouplingSummary sum;
+  coupled_step(s, c, store, g, 1e-4, &sum);
+  const Eigen::Vector3d after = point_momentum(store) + g.momentum();
+  EXPECT_GT(sum.coupled_grains, 100u);
+  EXPECT_LT(sum.coupled_grains, 400u);  // grains near and beyond the edge are not covered
+  const double scale = 0.5 * 1000.0 * 0.064 + 400 * 0.02;
+  EXPECT_LT((after - before).norm(), 1e-12 * scale) << (after - before).transpose();
+}
+
+// Everything moving at one velocity keeps it: points, coupled and uncoupled grains.
+TEST_P(CouplingTest, RigidTranslationStaysRigid) {
+  mpm::Solver s(params(), material(), unit_box());
+  mpm::Coupling c(s);
+  c.set_decomposition(unit_box());
+  mpm::ParticleStore store;
+  const Eigen::Vector3d u(0.3, -0.2, 0.1);
+  const double lo[3] = {0.3, 0.3, 0.3}, hi[3] = {0.7, 0.7, 0.7};
+  mpm::seed_box(store, unit_box(), s.params().origin, s.params().h, 2, lo, hi, 1000.0, u.data());
+  Grains g;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> pos(0.3, 0.7);
+  for (int i = 0; i < 200; ++i) g.add(Eigen::Vector3d(pos(rng), pos(rng), pos(rng)), u, 0.02);
+  const std::vector<double> x0 = g.x;
+  const double dt = 1e-3;
+  for (int step = 0; step < 10; ++step) coupled_step(s, c, store, g, dt);
+  mpm::ParticleViews p = store.views();
+  for (std::size_t i = 0; i < p.count; ++i) EXPECT_LT((mpm::vec3(p.v, i) - u).norm(), 1e-12);
+  for (std::size_t i = 0; i < g.m.size(); ++i) {
+    const Eigen::Vector3d v(g.v[3 * i], g.v[3 * i + 1], g.v[3 * i + 2]);
+    EXPECT_LT((v - u).norm(), 1e-12);
+    // The host integrator is not run here, so only the coupling's correction moves grains: none.
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(g.x[3 * i + d], x0[3 * i + d], 1e-15);
+  }
+}
+
+// A grain takes part only when its whole stencil carries MPM mass, and only when it is a candidate.
+TEST_P(CouplingTest, CouplesOnlyCoveredCandidates) {
+  mpm::Solver s(params(), material(), unit_box());
+  mpm::Coupling c(s);
+  c.set_decomposition(unit_box());
+  mpm::ParticleStore store;
+  const double lo[3] = {0.3, 0.3, 0.3}, hi[3] = {0.7, 0.7, 0.7};
+  mpm::seed_box(store, unit_box(), s.params().origin, s.params().h, 2, lo, hi, 1000.0);
+  Grains g;
+  g.add(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(1, 0, 0), 0.02);    // deep inside
+  g.add(Eigen::Vector3d(0.52, 0.5, 0.5), Eigen::Vector3d(1, 0, 0), 0.02);   // inside, not a candidate
+  g.add(Eigen::Vector3d(0.9, 0.5, 0.5), Eigen::Vector3d(1, 0, 0), 0.02);    // far outside
+  g.add(Eigen::Vector3d(0.7 + s.params().h, 0.5, 0.5), Eigen::Vector3d(1, 0, 0), 0.02);  // stencil leaves
+  g.candidate[1] = 0;
+  mpm::CouplingSummary sum;
+  coupled_step(s, c, store, g, 1e-4, &sum);
+  EXPECT_EQ(sum.coupled_grains, 1u);
+  EXPECT_EQ(g.coupled[0], 1);
+  EXPECT_EQ(g.coupled[1], 0);
+  EXPECT_EQ(g.coupled[2], 0);
+  EXPECT_EQ(g.coupled[3], 0);
+  EXPECT_LT(g.v[0], 1.0);     // the coupled grain was slowed by the material at rest
+  EXPECT_EQ(g.v[3], 1.0);     // the others were not touched
+  EXPECT_EQ(g.v[6], 1.0);
+  EXPECT_EQ(g.v[9], 1.0);
+}
+
+// Grains on a lattice inside resting material: every node with DEM mass has the same mass ratio, so an
+// interior grain ends with exactly the mixture's mean velocity (1e-12).
+TEST_P(CouplingTest, UniformMixtureTakesMeanVelocity) {
+  mpm::Solver s(params(), material(), unit_box());
+  mpm::Coupling c(s);
+  c.set_decomposition(unit_box());
+  mpm::ParticleStore store;
+  const double h = s.params().h;
+  const double lo[3] = {0.1, 0.1, 0.1}, hi[3] = {0.9, 0.9, 0.9};
+  mpm::seed_box(store, unit_box(), s.params().origin, h, 2, lo, hi, 1000.0);
+  const double point_mass_per_cell = 1000.0 * h * h * h;
+  // One grain a cell on a lattice of spacing h: by the partition of unity every node it reaches gets
+  // the same DEM mass, a quarter of the MPM node mass, so v = 1 x 1/4 / (1 + 1/4) = 0.2.
+  Grains g;
+  for (double x = 0.25 + 0.3 * h; x < 0.75; x += h)
+    for (double y = 0.25 + 0.3 * h; y < 0.75; y += h)
+      for (double z = 0.25 + 0.3 * h; z < 0.75; z += h)
+        g.add(Eigen::Vector3d(x, y, z), Eigen::Vector3d(1, 0, 0), 0.25 * point_mass_per_cell);
+  coupled_step(s, c, store, g, 1e-5);
+  const double expected = 0.25 / 1.25;
+  int checked = 0;
+  for (std::size_t i = 0; i < g.m.size(); ++i) {
+    // Interior: every node of the stencil (1.5 h) only sees grains from a full lattice (another 1.5 h).
+    const Eigen::Vector3d x(g.x[3 * i], g.x[3 * i + 1], g.x[3 * i + 2]);
+    if ((x.array() > 0.25 + 3.1 * h).all() && (x.array() < 0.75 - 3.1 * h).all()) {
+      EXPECT_NEAR(g.v[3 * i], expected, 1e-12);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20);
+}
+
+INSTANTIATE_TEST_SUITE_P(Kernels, CouplingTest,
+                         ::testing::Values(mpm::KernelType::QuadraticBSpline, mpm::KernelType::Linear));
+
+}  // namespace
