@@ -8,16 +8,22 @@
 
 namespace mpm {
 
-/// count records of `Width` doubles, record i starting at data + i*stride.
+/// count records of `Width` doubles, record i starting at data + slot(i)*stride, where slot(i) = i, or
+/// map[i] when the host's records of this kind are scattered among others (material points among the
+/// grains of LIGGGHTS's atom arrays).
 template <int Width>
 struct StridedView {
   double *data = nullptr;
   std::ptrdiff_t stride = Width;
+  const int *map = nullptr;
 
   StridedView() = default;
-  StridedView(double *d, std::ptrdiff_t s = Width) : data(d), stride(s) {}
+  StridedView(double *d, std::ptrdiff_t s = Width, const int *m = nullptr) : data(d), stride(s), map(m) {}
 
-  double *operator[](std::size_t i) const { return data + static_cast<std::ptrdiff_t>(i) * stride; }
+  double *operator[](std::size_t i) const {
+    const std::ptrdiff_t slot = map ? map[i] : static_cast<std::ptrdiff_t>(i);
+    return data + slot * stride;
+  }
   bool valid() const { return data != nullptr; }
 };
 
