@@ -1,12 +1,16 @@
 // Every style the plugin ships is listed here, and only here.
 #include "style_registry.h"
 
+#include "fixes/fix_hybrid_coupling.h"
+#include "fixes/fix_mpm_material.h"
+
 namespace liggghts_hybrid {
 
 const StyleTable &plugin_styles() {
   static const StyleTable table = [] {
     StyleTable t;
-    // Styles are added here as they land (fix mpm/..., fix hybrid/..., compute hybrid/...).
+    t.add_fix("mpm/material", &make_fix<FixMpmMaterial>);
+    t.add_fix("hybrid/coupling", &make_fix<FixHybridCoupling>);
     return t;
   }();
   return table;

@@ -88,7 +88,7 @@ void Coupling::adopt_velocity(const SparseGrid &mpm) {
 }
 
 template <class K>
-void Coupling::gather(GrainViews &g, const unsigned char *coupled, double dt, bool correct_positions) const {
+void Coupling::gather(GrainViews &g, const unsigned char *coupled, double position_factor) const {
   for (std::size_t n = 0; n < g.count; ++n) {
     if (!coupled[n]) continue;
     const Stencil3<K> st(g.x[n], origin_, h_);
@@ -104,16 +104,16 @@ void Coupling::gather(GrainViews &g, const unsigned char *coupled, double dt, bo
     double *x = g.x[n];
     for (int d = 0; d < 3; ++d) {
       v[d] += dv[d];
-      if (correct_positions) x[d] += dt * dv[d];
+      x[d] += position_factor * dv[d];
     }
   }
 }
 
-void Coupling::grid_to_grains(GrainViews &g, const unsigned char *coupled, double dt, bool correct_positions) const {
+void Coupling::grid_to_grains(GrainViews &g, const unsigned char *coupled, double position_factor) const {
   if (kernel_ == KernelType::QuadraticBSpline)
-    gather<QuadraticBSpline>(g, coupled, dt, correct_positions);
+    gather<QuadraticBSpline>(g, coupled, position_factor);
   else
-    gather<LinearHat>(g, coupled, dt, correct_positions);
+    gather<LinearHat>(g, coupled, position_factor);
 }
 
 }  // namespace mpm

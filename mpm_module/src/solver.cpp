@@ -181,7 +181,9 @@ void Solver::apply_boundary_conditions() {
       Eigen::Vector3d normal;
       if (wall.distance(xi, time_, normal) > on_wall) continue;
       Eigen::Map<Eigen::Vector3d> v(n.velocity);
+      const Eigen::Vector3d before = v;
       v = wall.constrain(v, normal);
+      wall_impulse_ += n.mass * (v - before);
     }
   });
 }

@@ -78,7 +78,7 @@ void coupled_step(mpm::Solver &s, mpm::Coupling &c, mpm::ParticleStore &store, G
   c.adopt_velocity(s.grid());
   s.forward_exchange();
   c.forward_exchange();
-  c.grid_to_grains(gv, g.coupled.data(), dt, true);
+  c.grid_to_grains(gv, g.coupled.data(), dt);
   s.grid_to_particles(p, dt);
   s.return_mapping(p);
   s.advect(p, dt);

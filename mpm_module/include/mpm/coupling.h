@@ -56,16 +56,18 @@ class Coupling {
   /// After the walls have acted on the MPM velocity: the DEM node takes it as its final velocity.
   void adopt_velocity(const SparseGrid &mpm);
   void forward_exchange() { exchange_.forward_copy(grid_); }
-  /// v_g += sum_i N_ig (v_i - v_old_i) for coupled grains; with correct_positions, x_g += dt times that
-  /// increment too, so that a coupled grain moves with the velocity it ends the step with.
-  void grid_to_grains(GrainViews &g, const unsigned char *coupled, double dt, bool correct_positions) const;
+  /// v_g += dv = sum_i N_ig (v_i - v_old_i) for coupled grains, and x_g += position_factor dv, so that the
+  /// step's displacement matches the corrected velocity. The factor depends on the host's integrator:
+  /// dt for symplectic Euler (x = x^n + dt v^{n+1}); dt/2 for velocity Verlet, whose displacement is
+  /// dt (v^n + v^{n+1})/2 (with dt a static coupled grain creeps by dt^2 a/2 per step).
+  void grid_to_grains(GrainViews &g, const unsigned char *coupled, double position_factor) const;
 
   const SparseGrid &grid() const { return grid_; }
 
  private:
   template <class K> CouplingSummary scatter(const SparseGrid &mpm, const GrainViews &g, const unsigned char *candidate,
                                              unsigned char *coupled);
-  template <class K> void gather(GrainViews &g, const unsigned char *coupled, double dt, bool correct_positions) const;
+  template <class K> void gather(GrainViews &g, const unsigned char *coupled, double position_factor) const;
 
   KernelType kernel_;
   double origin_[3];

@@ -55,8 +55,13 @@ class Solver {
   void reverse_exchange() { exchange_.reverse_sum(grid_); }
   /// velocity_old = momentum/mass; velocity = velocity_old + dt (force/mass + g) on owned nodes.
   void grid_update(double dt);
-  /// Wall constraints on owned nodes inside a wall at the current time.
+  /// Wall constraints on owned nodes inside a wall at the current time. The momentum they remove is
+  /// added to wall_impulse().
   void apply_boundary_conditions();
+  /// Momentum the walls have given the material on this rank's owned nodes since reset_wall_impulse()
+  /// [kg m/s]; the material pushes the walls with -wall_impulse()/dt per step.
+  const Eigen::Vector3d &wall_impulse() const { return wall_impulse_; }
+  void reset_wall_impulse() { wall_impulse_.setZero(); }
   void forward_exchange() { exchange_.forward_copy(grid_); }
   /// Gathers velocity (APIC or PIC/FLIP) and the affine matrix; trial elastic F = (I + dt grad v) F.
   void grid_to_particles(ParticleViews &p, double dt);
@@ -85,6 +90,7 @@ class Solver {
   SparseGrid grid_;
   GridExchange exchange_;
   std::vector<Wall> walls_;
+  Eigen::Vector3d wall_impulse_ = Eigen::Vector3d::Zero();
   double time_ = 0.0;
 };
 

@@ -1,0 +1,131 @@
+// fix ID group hybrid/coupling material MAT cell H point_type T twin BASE TWIN [twin ...] keyword value ...
+//
+// The DEM-MPM coupler (method.md section 3). Material points are LIGGGHTS atoms of point_type; their
+// MPM state lives in this fix's per-atom arrays, which migrate and restart with the atoms. The grid is
+// decomposed like LIGGGHTS's subdomains. Grains in a hybrid cell are of their type's twin (half Young's
+// modulus, rmass scaled by the hybrid weight), so that LIGGGHTS's own contact forces stay equal and
+// opposite between grains of different weight. See doc/fix_hybrid_coupling.md for keywords and the
+// hook that runs each stage.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fix.h"
+#include "lmptype.h"
+#include "mpm/coupling.h"
+#include "mpm/solver.h"
+
+namespace LAMMPS_NS {
+class Compute;
+class FixWallGran;
+}  // namespace LAMMPS_NS
+
+namespace liggghts_hybrid {
+
+class FixMpmMaterial;
+
+class FixHybridCoupling : public LAMMPS_NS::Fix {
+ public:
+  enum Label { kDiscrete = 0, kHybrid = 1, kContinuum = 2 };
+  /// Per-atom doubles: F (9), C (9), tau (9), hardening q, volume correction, reference volume, continuum
+  /// share w_c. Grains use the tau slots to carry their contact stress into a conversion.
+  static constexpr int kState = 31;
+  static constexpr int kF = 0, kC = 9, kTau = 18, kQ = 27, kVc = 28, kVol0 = 29, kShare = 30;
+  /// compute_vector entries (doc/fix_hybrid_coupling.md lists them).
+  static constexpr int kVectorSize = 20;
+
+  FixHybridCoupling(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
+  ~FixHybridCoupling() override;
+
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void pre_exchange() override;
+  void pre_neighbor() override;
+  void end_of_step() override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override { return kState + 1; }
+  int maxsize_restart() override { return kState + 1; }
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  double compute_vector(int) override;
+  double memory_usage() override;
+
+  /// Label of the grid cell holding x: the last pin whose region contains the cell centre, else discrete.
+  Label label_at(const double *x) const;
+  int point_type() const { return point_type_; }
+  bool is_twin(int type) const { return type >= 1 && type < static_cast<int>(base_of_.size()) && base_of_[type] > 0; }
+
+ private:
+  struct Pin {
+    std::string region_id;
+    int region = -1;
+    Label label = kDiscrete;
+  };
+
+  // ---- set-up
+  void parse(int narg, char **arg);
+  void check_host_configuration();
+  void read_gravity();
+  void build_walls();
+  mpm::Decomposition host_decomposition() const;
+  void check_time_step();
+
+  // ---- coupled step (end_of_step), in order
+  void collect_elements();
+  void mpm_particles_to_grid();
+  void mpm_grid_update_and_walls();
+  void couple_grains();
+  void mpm_grid_to_particles_and_advect();
+
+  // ---- conversions (pre_exchange of a forced re-neighbour step)
+  void convert_by_labels();
+  void finish_atom_count_change();
+  void reset_state(int i);
+  double full_grain_mass(int i) const;
+
+  mpm::ParticleViews point_views();
+  mpm::GrainViews grain_views();
+  std::string who() const;
+
+  // deck
+  std::string material_id_;
+  FixMpmMaterial *material_ = nullptr;
+  mpm::SolverParams solver_params_;
+  int ppc_ = 2;
+  double hybrid_weight_ = 0.5;
+  int point_type_ = 0;
+  std::vector<int> twin_of_, base_of_;  // by type (1-based); 0 = none
+  std::vector<Pin> pins_;
+  bool convert_at_start_ = true;
+  bool origin_given_ = false;
+  double point_radius_ = 0.0;
+
+  // state
+  double **state_ = nullptr;
+  std::unique_ptr<mpm::Solver> solver_;
+  std::unique_ptr<mpm::Coupling> coupling_;
+  std::vector<int> point_index_, grain_index_;
+  std::vector<unsigned char> candidate_, coupled_;
+  LAMMPS_NS::Compute *stress_ = nullptr;
+  std::string stress_id_;
+  bool conversion_pending_ = false;
+  long conversions_total_ = 0;
+  double last_conversion_[2] = {0, 0};  // grains removed, points created (this rank, last conversion)
+  std::size_t coupled_last_ = 0, shared_nodes_last_ = 0;
+  double coupling_seconds_ = 0.0, mpm_seconds_ = 0.0;
+  double vector_cache_[kVectorSize] = {0};
+  LAMMPS_NS::bigint vector_step_ = -1;
+  double wall_force_[3] = {0, 0, 0};  // this rank's continuum push on the walls, last step [N]
+};
+
+}  // namespace liggghts_hybrid

@@ -1,0 +1,59 @@
+#include "fixes/fix_mpm_material.h"
+
+#include <cstdlib>
+#include <string>
+
+#include "deck_args.h"
+#include "mpm/errors.h"
+
+namespace liggghts_hybrid {
+
+FixMpmMaterial::FixMpmMaterial(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
+  DeckArgs a(lmp, std::string("fix ") + id + " mpm/material", narg, arg, 3);
+  bool have_density = false, have_youngs = false, have_friction = false;
+  while (!a.done()) {
+    const std::string kw = a.keyword();
+    if (kw == "density") {
+      params_.density = a.real(kw, 0, 1e30, true);
+      have_density = true;
+    } else if (kw == "youngs") {
+      params_.youngs = a.real(kw, 0, 1e30, true);
+      have_youngs = true;
+    } else if (kw == "poisson") {
+      params_.poisson = a.real(kw, -1, 0.5, true, true);
+    } else if (kw == "friction") {
+      params_.friction_angle_deg = a.real(kw, 0, 90, false, true);
+      have_friction = true;
+    } else if (kw == "cohesion") {
+      params_.cohesion = a.real(kw, 0, 1e30);
+    } else if (kw == "hardening") {
+      // "hardening no" or "hardening h0 h1 h2 h3" (phi = h0 + (h1 q - h3) exp(-h2 q), degrees)
+      const std::string peek = a.word(kw);
+      if (peek == "no") {
+        params_.hardening = false;
+      } else {
+        char *end = nullptr;
+        params_.h0 = std::strtod(peek.c_str(), &end);
+        if (end == peek.c_str() || *end != '\0') a.fail("keyword 'hardening' value '" + peek + "' is neither 'no' nor a number");
+        params_.h1 = a.real(kw, -1e3, 1e3);
+        params_.h2 = a.real(kw, 0, 1e6);
+        params_.h3 = a.real(kw, -1e3, 1e3);
+        params_.hardening = true;
+      }
+    } else if (kw == "volume_correction") {
+      params_.volume_correction = a.yes_no(kw);
+    } else {
+      a.unknown(kw);
+    }
+  }
+  if (!have_density) a.fail("keyword 'density' is required (continuum bulk density, kg/m^3)");
+  if (!have_youngs) a.fail("keyword 'youngs' is required (Young's modulus, Pa)");
+  if (!have_friction && !params_.hardening) a.fail("keyword 'friction' is required (friction angle, deg)");
+  try {
+    params_.validate();
+  } catch (const mpm::ParameterError &e) {
+    a.fail(e.what());
+  }
+}
+
+}  // namespace liggghts_hybrid

@@ -1,0 +1,61 @@
+"""A settled column held static under gravity as plain DEM, hybrid (continuum bottom, hybrid band, DEM
+top) and all-continuum: the base reaction equals the weight within 1 %, conversion keeps the mass to
+1e-10, and the hybrid band does not drift. The hybrid run on 1, 2 and 4 ranks agrees within the stated
+tolerances (the settled packings differ by round-off, so the comparison is of the physical outputs)."""
+import re
+
+import pytest
+
+from conftest import DECKS, HYBRID, run, thermo_table
+
+G = 9.81
+GRAIN_D = 0.004
+
+
+def column(workdir, mode, np):
+    res = run(HYBRID, ["-in", str(DECKS / "hybrid_column.in"), "-var", "decks", str(DECKS), "-var", "mode", mode,
+                       "-var", "thermoevery", "500", "-log", "log.column"], np, workdir)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    m = re.search(r"^COLUMN_SUMMARY (.*)$", out, re.M)
+    assert m, out[-3000:]
+    cells = m.group(1).split()
+    summary = dict(zip(cells[0::2], cells[1::2]))
+    return {k: (float(v) if k != "mode" else v) for k, v in summary.items()}, thermo_table(out)
+
+
+@pytest.mark.parametrize("mode", ["dem", "hybrid", "mpm"])
+def test_base_reaction_equals_weight(workdir, mode):
+    s, table = column(workdir, mode, 2)
+    weight = s["mass"] * G
+    base = -(s["grain_floor"] + s["mpm_floor"])  # floor forces point down; the reaction up
+    assert abs(base - weight) / weight < 0.01, (mode, base, weight)
+    held = [r for r in table if r["Step"] > 12000]
+    # Conversion (hybrid, mpm) keeps the total mass.
+    masses = [r["mtot"] for r in table if "mtot" in r]
+    assert max(masses) - min(masses) < 1e-10 * masses[0]
+    if mode == "hybrid":
+        assert s["points"] > 100 and s["twins"] > 100
+        z = [r["zband"] for r in held]
+        # the band's centre of mass stays put within 2 % of a grain diameter over the 0.12 s hold
+        assert max(z) - min(z) < 0.02 * GRAIN_D, z
+        assert all(r["ncoupled"] > 0.5 * s["twins"] for r in held)
+    if mode == "mpm":
+        assert s["twins"] == 0 and s["points"] > 100
+
+
+@pytest.mark.parametrize("np", [1, 4])
+def test_hybrid_column_matches_two_ranks(workdir, np):
+    ref, _ = column(workdir, "hybrid", 2)
+    other, _ = column(workdir, "hybrid", np)
+    wr = ref["mass"] * G
+    # base reaction per weight within 0.5 % of each other, counts of converted elements within 2 %
+    rel_ref = -(ref["grain_floor"] + ref["mpm_floor"]) / wr
+    rel_other = -(other["grain_floor"] + other["mpm_floor"]) / (other["mass"] * G)
+    assert abs(rel_ref - rel_other) < 0.005, (rel_ref, rel_other)
+    # every requested grain is inserted on any rank count: the same mass
+    assert other["mass"] == pytest.approx(ref["mass"], rel=1e-12)
+    wo = other["mass"] * G
+    assert abs(-(other["grain_floor"] + other["mpm_floor"]) - wo) < 0.01 * wo
+    assert other["points"] == pytest.approx(ref["points"], rel=0.02)
+    assert other["twins"] == pytest.approx(ref["twins"], rel=0.02)
