@@ -1,5 +1,6 @@
 #include "fixes/fix_hybrid_coupling.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <functional>
@@ -792,6 +793,22 @@ double FixHybridCoupling::compute_vector(int n) {
   std::memcpy(vector_cache_, sums, sizeof sums);
   vector_step_ = update->ntimestep;
   return sums[n];
+}
+
+double FixHybridCoupling::max_rad(int type) {
+  double mine = 0.0, all = 0.0;
+  if (type == point_type_) {
+    mine = point_radius_;
+  } else if (type >= 1 && type < static_cast<int>(base_of_.size()) && (base_of_[type] || twin_of_[type])) {
+    const int base = base_of_[type] ? base_of_[type] : type, twin = twin_of_[base];
+    for (int i = 0; i < atom->nlocal; ++i)
+      if (atom->type[i] == base || atom->type[i] == twin) mine = std::max(mine, atom->radius[i]);
+    // grains yet to be inserted (fix insert templates) of the base type
+    for (int f = 0; f < modify->nfix; ++f)
+      if (modify->fix[f] != this) mine = std::max(mine, modify->fix[f]->max_rad(base));
+  }
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+  return all;
 }
 
 double FixHybridCoupling::memory_usage() {

@@ -58,6 +58,9 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   void write_restart(FILE *) override;
   void restart(char *) override;
   double compute_vector(int) override;
+  /// Pair cut-offs: a twin type holds grains as large as its base type's (none exist at init), and
+  /// material points are small. Collective: LIGGGHTS's pair init calls it on every rank for every type.
+  double max_rad(int type) override;
   double memory_usage() override;
 
   /// Label of the grid cell holding x: the last pin whose region contains the cell centre, else discrete.

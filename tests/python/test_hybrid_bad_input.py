@@ -1,0 +1,75 @@
+"""Every validated keyword of fix mpm/material and fix hybrid/coupling, given a bad value, stops the run
+on all ranks with a LIGGGHTS error naming the fix id, the keyword and the value."""
+import pytest
+
+from conftest import DECKS, HYBRID, run
+
+ZONES = (DECKS / "hybrid_column_hybrid.in").read_text()
+DECK = (DECKS / "hybrid_column.in").read_text()
+
+CASES = {
+    # id: (text to replace in the zone file or deck, replacement, expected fragments)
+    "unknown_keyword": ("pin band hybrid", "pin band hybrid bogus 1",
+                        ["fix hyb hybrid/coupling", "unknown keyword 'bogus'"]),
+    "negative_cell": ("cell 0.01", "cell -0.01", ["fix hyb hybrid/coupling", "keyword 'cell' value '-0.01'"]),
+    "bad_kernel": ("ppc 2", "ppc 2 kernel cubic", ["fix hyb", "keyword 'kernel' value 'cubic' is not one of"]),
+    "bad_ppc": ("ppc 2", "ppc 0", ["fix hyb", "keyword 'ppc' value '0' is outside"]),
+    "bad_weight": ("ppc 2", "ppc 2 hybrid_weight 1.5", ["fix hyb", "keyword 'hybrid_weight' value '1.5'"]),
+    "bad_transfer": ("ppc 2", "ppc 2 transfer mls", ["fix hyb", "keyword 'transfer' value 'mls'"]),
+    "missing_material_fix": ("material sand", "material nosuch",
+                             ["fix hyb", "keyword 'material' value 'nosuch' is not a fix id"]),
+    "self_twin": ("twin 1 2", "twin 1 1", ["fix hyb", "keyword 'twin' value '1'", "its own twin"]),
+    "twin_out_of_range": ("twin 1 2", "twin 1 9", ["fix hyb", "keyword 'twin' value '9' is outside"]),
+    "point_type_missing": ("point_type 3", "", ["fix hyb", "keyword 'point_type' is required"]),
+    "unknown_pin_region": ("pin band hybrid", "pin nowhere hybrid",
+                           ["fix hyb", "keyword 'pin' value 'nowhere' is not a region id"]),
+    "bad_pin_label": ("pin band hybrid", "pin band solid", ["fix hyb", "keyword 'pin' value 'solid' is not one of"]),
+    "friction_out_of_range": ("friction 30", "friction 95",
+                              ["fix sand mpm/material", "keyword 'friction' value '95' is outside"]),
+    "poisson_out_of_range": ("poisson 0.3", "poisson 0.5", ["fix sand mpm/material", "keyword 'poisson' value '0.5'"]),
+    "density_missing": ("density 1500 ", "", ["fix sand mpm/material", "keyword 'density' is required"]),
+    "material_unknown_keyword": ("friction 30", "friction 30 stiffness 3",
+                                 ["fix sand mpm/material", "unknown keyword 'stiffness'"]),
+    "time_step_above_limit": ("youngs 5e6", "youngs 5e12",
+                              ["fix hyb hybrid/coupling", "exceeds the continuum's stable limit",
+                               "keyword 'cell' value '0.01'"]),
+}
+
+DECK_CASES = {
+    "missing_exclusion": ("exclude type 3 5", "", ["fix hyb", "keyword 'point_type' value '3'",
+                                                   "neigh_modify exclude type 3 5"]),
+    "twin_modulus_not_halved": ("youngsModulus peratomtype 1e7 5e6", "youngsModulus peratomtype 1e7 1e7",
+                                ["fix hyb", "keyword 'twin' value '1 2'", "youngsModulus of type 2"]),
+    "integrator_on_all": ("fix integr grains nve/sphere", "fix integr all nve/sphere",
+                          ["fix hyb", "fix integr (nve/sphere) integrates group all"]),
+}
+
+
+def run_case(workdir, deck, zones, np=2):
+    (workdir / "hybrid_column_hybrid.in").write_text(zones)
+    (workdir / "floor.stl").write_text((DECKS / "floor.stl").read_text())
+    (workdir / "in.deck").write_text(deck)
+    res = run(HYBRID, ["-in", "in.deck", "-var", "decks", str(workdir), "-var", "nsettle", "1", "-var", "nhold", "2000",
+                       "-log", "none"], np, workdir, timeout=300)
+    return res.returncode, res.stdout + res.stderr
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_zone_file_keyword(workdir, case):
+    old, new, expected = CASES[case]
+    assert old in ZONES
+    code, out = run_case(workdir, DECK, ZONES.replace(old, new, 1))
+    assert code != 0
+    assert "ERROR" in out
+    for fragment in expected:
+        assert fragment in out, (fragment, out[-2000:])
+
+
+@pytest.mark.parametrize("case", sorted(DECK_CASES))
+def test_deck_configuration(workdir, case):
+    old, new, expected = DECK_CASES[case]
+    assert old in DECK
+    code, out = run_case(workdir, DECK.replace(old, new, 1), ZONES)
+    assert code != 0
+    for fragment in expected:
+        assert fragment in out, (fragment, out[-2000:])
