@@ -58,5 +58,7 @@ def test_hybrid_column_matches_two_ranks(workdir, np):
     assert other["mass"] == pytest.approx(ref["mass"], rel=1e-3)
     wo = other["mass"] * G
     assert abs(-(other["grain_floor"] + other["mpm_floor"]) - wo) < 0.01 * wo
-    assert other["points"] == pytest.approx(ref["points"], rel=0.02)
+    # A cell cut by a subdomain face gets points from each rank that holds grains in it, so the point
+    # count depends on the decomposition (512 on 2 ranks, 600 on 4); the continuum's mass does not.
+    assert other["point_mass"] == pytest.approx(ref["point_mass"], rel=0.02)
     assert other["twins"] == pytest.approx(ref["twins"], rel=0.02)
