@@ -8,23 +8,13 @@
 #include "mpm/coupling.h"
 #include "mpm/seeding.h"
 #include "mpm/solver.h"
+#include "unit_fixtures.h"
 
 namespace {
 
-mpm::DruckerPragerParams material() {
-  mpm::DruckerPragerParams p;
-  p.youngs = 1e5;
-  p.poisson = 0.3;
-  p.density = 1000;
-  p.friction_angle_deg = 30;
-  return p;
-}
-
-mpm::Decomposition unit_box() {
-  const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
-  const bool per[3] = {false, false, false};
-  return mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
-}
+using test_fixtures::soft_material;
+mpm::DruckerPragerParams material() { return soft_material(); }
+mpm::Decomposition unit_box() { return test_fixtures::unit_cube_one_rank(); }
 
 struct Grains {
   std::vector<double> x, v, m;
