@@ -14,6 +14,9 @@ SparseGrid::SparseGrid(const double origin[3], double h, int ghost_nodes) : h_(h
 }
 
 void SparseGrid::set_subdomain(const Decomposition &dec) {
+  // Pooled blocks are reused by the next activate(), which assumes them zeroed: zero them now, while
+  // the old table still says which are in use.
+  clear();
   for (int d = 0; d < 3; ++d) {
     // Owned: nodes with origin + i h in [sublo, subhi). A small tolerance keeps a node that lies on a
     // shared face (up to round-off) with exactly one of the two ranks, as both compute the same value.
@@ -32,9 +35,6 @@ void SparseGrid::set_subdomain(const Decomposition &dec) {
     nblk_[d] = (box_hi_[d] - box_lo_[d] + kBlock - 1) / kBlock;
   }
   table_.assign(static_cast<std::size_t>(nblk_[0]) * nblk_[1] * nblk_[2], -1);
-  active_.clear();
-  active_ids_.clear();
-  active_origin_.clear();
 }
 
 int32_t SparseGrid::activate(std::size_t b) {

@@ -191,3 +191,47 @@ TEST(Seeding, PointsLieInsideTheBox) {
 }
 
 }  // namespace
+
+namespace {
+
+// A fully periodic box on one rank: the ghost exchange wraps onto the rank itself. Points of random
+// velocity and a stressed state straddle every face; total momentum is conserved to round-off
+// (1e-12 of its scale) over 50 steps, with the wrap applied to positions as the host does, and with the
+// decomposition re-set every 10 steps as the LIGGGHTS adapter does at every re-neighbour step.
+TEST(Solver, PeriodicBoxConservesMomentum) {
+  const double lo[3] = {0, 0, 0}, hi[3] = {0.2, 0.2, 0.2};
+  const bool per[3] = {true, true, true};
+  const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+  mpm::SolverParams sp;
+  sp.h = 0.02;
+  sp.migration_margin = 0.01;
+  mpm::Solver solver(sp, material(), dec);
+  mpm::ParticleStore store;
+  const double blo[3] = {0, 0, 0}, bhi[3] = {0.2, 0.2, 0.2};
+  mpm::seed_box(store, dec, sp.origin, sp.h, 2, blo, bhi, 1000.0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> vel(-0.2, 0.2), strain(-0.01, 0.01);
+  auto p = store.views();
+  for (std::size_t i = 0; i < p.count; ++i)
+    for (int d = 0; d < 3; ++d) {
+      p.v[i][d] = vel(rng);
+      p.F[i][4 * d] += strain(rng);
+    }
+  solver.return_mapping(p);
+  auto momentum = [&] {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < p.count; ++i) m += *p.mass[i] * mpm::vec3(p.v, i);
+    return m;
+  };
+  const Eigen::Vector3d before = momentum();
+  const double scale = 1000.0 * 0.008 * 0.2;
+  for (int step = 0; step < 50; ++step) {
+    if (step % 10 == 5) solver.set_decomposition(dec);
+    solver.step(p, 1e-4);
+    for (std::size_t i = 0; i < p.count; ++i)
+      for (int d = 0; d < 3; ++d) p.x[i][d] -= 0.2 * std::floor(p.x[i][d] / 0.2);
+  }
+  EXPECT_LT((momentum() - before).norm(), 1e-12 * scale) << (momentum() - before).transpose();
+}
+
+}  // namespace
