@@ -811,6 +811,20 @@ double FixHybridCoupling::max_rad(int type) {
   return all;
 }
 
+int FixHybridCoupling::min_type() {
+  int lo = point_type_;
+  for (int t = 1; t < static_cast<int>(twin_of_.size()); ++t)
+    if (twin_of_[t] || base_of_[t]) lo = std::min(lo, t);
+  return lo;
+}
+
+int FixHybridCoupling::max_type() {
+  int hi = point_type_;
+  for (int t = 1; t < static_cast<int>(twin_of_.size()); ++t)
+    if (twin_of_[t] || base_of_[t]) hi = std::max(hi, t);
+  return hi;
+}
+
 double FixHybridCoupling::memory_usage() {
   return static_cast<double>(atom->nmax) * kState * sizeof(double) +
          (solver_ ? static_cast<double>(solver_->grid().allocated_bytes()) : 0.0) +

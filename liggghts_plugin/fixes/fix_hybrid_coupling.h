@@ -61,6 +61,10 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   /// Pair cut-offs: a twin type holds grains as large as its base type's (none exist at init), and
   /// material points are small. Collective: LIGGGHTS's pair init calls it on every rank for every type.
   double max_rad(int type) override;
+  /// LIGGGHTS sizes its per-type-pair contact tables (Yeff, Geff, ...) by the largest type present at
+  /// init among atoms and fixes; twins and points appear only at the conversion, so they are declared.
+  int min_type() override;
+  int max_type() override;
   double memory_usage() override;
 
   /// Label of the grid cell holding x: the last pin whose region contains the cell centre, else discrete.
