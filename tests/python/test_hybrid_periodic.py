@@ -1,0 +1,55 @@
+"""Gravity off, fully periodic box: grains, a hybrid band and a continuum core exchange momentum through
+contacts, the coupling and the conversion at the first step. Total mass and momentum stay constant; a
+rigidly translating mixture stays rigid; the conversion is the same on 1, 2 and 4 ranks."""
+import pytest
+
+from conftest import DECKS, HYBRID, run, thermo_table
+
+RANDOM = "0.3"  # velocity spread [m/s]
+RIGID = "0"
+
+
+def periodic(workdir, spread, np, nsteps=3000):
+    res = run(HYBRID, ["-in", str(DECKS / "hybrid_periodic.in"), "-var", "spread", spread, "-var", "nsteps", str(nsteps),
+                       "-log", "none"], np, workdir)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    rows = [r for r in thermo_table(out) if "hyb[8]" in r]
+    assert len(rows) == nsteps // 100 + 2, len(rows)  # step 1, then every 100 steps, then the last
+    return rows
+
+
+def test_random_gas_conserves_mass_and_momentum(workdir):
+    rows = periodic(workdir, RANDOM, 2)
+    after = rows[1:]
+    assert after[0]["hyb[3]"] > 1000 and after[0]["hyb[2]"] > 300  # points and hybrid grains exist
+    assert all(r["hyb[13]"] > 0 for r in after)  # grains are coupled all along
+    m0 = rows[0]["hyb[7]"]
+    # momentum scale: total mass x the 0.3 m/s velocity spread
+    scale = m0 * 0.3
+    for r in rows:
+        assert abs(r["hyb[7]"] - m0) < 1e-10 * m0
+        for k in ("hyb[8]", "hyb[9]", "hyb[10]"):
+            assert abs(r[k] - rows[0][k]) < 1e-10 * scale, (r["Step"], k, r[k], rows[0][k])
+
+
+def test_rigid_mixture_stays_rigid(workdir):
+    rows = periodic(workdir, RIGID, 2, nsteps=1000)
+    assert rows[-1]["hyb[3]"] > 1000 and rows[-1]["hyb[2]"] > 300
+    for r in rows:
+        assert abs(r["vmin[1]"] - 0.1) < 1e-10 and abs(r["vmax[1]"] - 0.1) < 1e-10, r
+        assert abs(r["vmin[3]"] - 0.02) < 1e-10 and abs(r["vmax[3]"] - 0.02) < 1e-10, r
+
+
+@pytest.mark.parametrize("np", [1, 4])
+def test_conversion_matches_two_ranks(workdir, np):
+    ref = periodic(workdir, RANDOM, 2, nsteps=200)
+    other = periodic(workdir, RANDOM, np, nsteps=200)
+    # The initial state is the same on any rank count (lattice, velocities from positions). Grains are
+    # labelled at step 2 from positions that agree to round-off, so the counts of discrete and hybrid
+    # grains are equal and the continuum holds the same mass (1e-12); the point count may differ (cells
+    # cut by subdomain faces). After 200 steps the total momentum agrees to 1e-10.
+    for k in ("hyb[1]", "hyb[2]"):
+        assert other[1][k] == ref[1][k]
+    assert other[1]["hyb[6]"] == pytest.approx(ref[1]["hyb[6]"], rel=1e-12)
+    assert other[-1]["hyb[8]"] == pytest.approx(ref[-1]["hyb[8]"], rel=1e-10)
