@@ -6,6 +6,7 @@
 #include "mpm/boundary.h"
 #include "mpm/seeding.h"
 #include "mpm/solver.h"
+#include "unit_fixtures.h"
 
 namespace {
 
@@ -78,9 +79,7 @@ TEST(TriangleSoupDistance, FloorFromTrianglesHoldsABlockLikeAHalfSpace) {
     const double lo[3] = {-0.1, -0.1, -0.1}, hi[3] = {0.5, 0.5, 0.5};
     const bool per[3] = {false, false, false};
     const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
-    mpm::DruckerPragerParams mat;
-    mat.youngs = 1e5;
-    mat.density = 1000;
+    const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1000);
     mpm::SolverParams sp;
     sp.h = 0.02;
     sp.gravity[2] = -9.81;
@@ -112,9 +111,7 @@ TEST(SparseGrid, MemoryFollowsTheMaterialNotTheBox) {
     const double lo[3] = {0, 0, 0}, hi[3] = {box, box, box};
     const bool per[3] = {false, false, false};
     const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
-    mpm::DruckerPragerParams mat;
-    mat.youngs = 1e5;
-    mat.density = 1000;
+    const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1000);
     mpm::SolverParams sp;
     sp.h = 0.02;
     mpm::Solver solver(sp, mat, dec);

@@ -6,20 +6,14 @@
 
 #include "mpm/constitutive.h"
 #include "mpm/errors.h"
+#include "unit_fixtures.h"
 
 using mpm::Mat3;
 using mpm::Vec3;
 
 namespace {
 
-mpm::DruckerPragerParams sand() {
-  mpm::DruckerPragerParams p;
-  p.youngs = 1e6;
-  p.poisson = 0.3;
-  p.density = 1500;
-  p.friction_angle_deg = 30;
-  return p;
-}
+mpm::DruckerPragerParams sand() { return test_fixtures::granular(1e6, 1500); }
 
 Mat3 random_rotation(std::mt19937 &rng) {
   std::normal_distribution<double> n(0, 1);

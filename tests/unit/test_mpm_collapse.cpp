@@ -7,6 +7,7 @@
 #include "mpm/boundary.h"
 #include "mpm/seeding.h"
 #include "mpm/solver.h"
+#include "unit_fixtures.h"
 
 namespace {
 
@@ -23,11 +24,7 @@ Collapse collapse(double a, double phi_deg, double floor_mu) {
   const double lo[3] = {-0.05, 0.0, -0.05}, hi[3] = {L0 * (1 + 2.2 * a) + 0.1, 3 * h, H0 + 0.05};
   const bool per[3] = {false, true, false};
   const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
-  mpm::DruckerPragerParams mat;
-  mat.youngs = 2e5;
-  mat.poisson = 0.3;
-  mat.density = 1500;
-  mat.friction_angle_deg = phi_deg;
+  const mpm::DruckerPragerParams mat = test_fixtures::granular(2e5, 1500, phi_deg);
   mpm::SolverParams sp;
   sp.h = h;
   sp.gravity[2] = -9.81;

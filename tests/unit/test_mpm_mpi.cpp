@@ -11,6 +11,7 @@
 #include "mpm/migration.h"
 #include "mpm/seeding.h"
 #include "mpm/solver.h"
+#include "unit_fixtures.h"
 
 namespace {
 
@@ -25,11 +26,7 @@ ColumnRun run_column(MPI_Comm comm, const int procgrid[3], int steps) {
   const double lo[3] = {0, 0, 0}, hi[3] = {0.4, 0.04, 0.3};
   const bool per[3] = {false, true, false};
   const auto dec = mpm::make_brick_decomposition(comm, lo, hi, per, procgrid);
-  mpm::DruckerPragerParams mat;
-  mat.youngs = 1e5;
-  mat.poisson = 0.3;
-  mat.density = 1500;
-  mat.friction_angle_deg = 30;
+  const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1500, 30);
   mpm::SolverParams sp;
   sp.h = h;
   sp.gravity[2] = -9.81;

@@ -9,6 +9,7 @@
 #include "mpm/boundary.h"
 #include "mpm/seeding.h"
 #include "mpm/solver.h"
+#include "unit_fixtures.h"
 
 namespace {
 
@@ -24,10 +25,7 @@ TEST(MpmPhysics, ElasticWaveSpeedWithinTwoPercent) {
   const double lo[3] = {0, 0, 0}, hi[3] = {L, thick, thick};
   const bool per[3] = {true, true, true};
   auto dec = box(lo, hi, per);
-  mpm::DruckerPragerParams mat;
-  mat.youngs = 1e5;
-  mat.poisson = 0.3;
-  mat.density = 1000;
+  const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1000);
   mpm::SolverParams sp;
   sp.h = h;
   sp.plasticity = false;
@@ -78,10 +76,7 @@ SlideResult slide(double theta_deg, double mu, double duration, bool geostatic) 
   const double lo[3] = {-0.1, -0.1, -0.1}, hi[3] = {1.5, 0.3, 0.3};
   const bool per[3] = {false, false, false};
   auto dec = box(lo, hi, per);
-  mpm::DruckerPragerParams mat;
-  mat.youngs = 2e5;
-  mat.poisson = 0.3;
-  mat.density = 1000;
+  const mpm::DruckerPragerParams mat = test_fixtures::granular(2e5, 1000);
   mpm::SolverParams sp;
   sp.h = h;
   sp.plasticity = false;
@@ -175,11 +170,7 @@ TEST(MpmPhysics, SettledLayerHasHydrostaticVerticalStress) {
   const double lo[3] = {0, 0, -0.1}, hi[3] = {W, W, 0.5};
   const bool per[3] = {true, true, false};
   auto dec = box(lo, hi, per);
-  mpm::DruckerPragerParams mat;
-  mat.youngs = 5e5;
-  mat.poisson = 0.3;
-  mat.density = 1500;
-  mat.friction_angle_deg = 30;
+  const mpm::DruckerPragerParams mat = test_fixtures::granular(5e5, 1500, 30);
   mpm::SolverParams sp;
   sp.h = h;
   sp.origin[2] = 0.0;
