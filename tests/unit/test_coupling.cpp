@@ -2,6 +2,7 @@
 // and the common velocity of a uniform mixture.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -82,17 +83,27 @@ class CouplingTest : public ::testing::TestWithParam<mpm::KernelType> {
     sp.kernel = GetParam();
     return sp;
   }
+  void SetUp() override {
+    solver = std::make_unique<mpm::Solver>(params(), material(), unit_box());
+    coupling = std::make_unique<mpm::Coupling>(*solver);
+    coupling->set_decomposition(unit_box());
+  }
+  /// Material points (2x2x2 a cell, density 1000) filling the cube [lo, hi]^3.
+  void seed_cube(double lo, double hi, const double *velocity = nullptr) {
+    const double l[3] = {lo, lo, lo}, u[3] = {hi, hi, hi};
+    mpm::seed_box(store, unit_box(), solver->params().origin, solver->params().h, 2, l, u, 1000.0, velocity);
+  }
+  std::unique_ptr<mpm::Solver> solver;
+  std::unique_ptr<mpm::Coupling> coupling;
+  mpm::ParticleStore store;
 };
 
 // Random velocities, half-weighted points and grains, some grains outside the material: the sum of
 // both systems' momenta is unchanged to round-off (tolerance 1e-12 of the momentum scale).
 TEST_P(CouplingTest, ConservesTotalMomentum) {
-  mpm::Solver s(params(), material(), unit_box());
-  mpm::Coupling c(s);
-  c.set_decomposition(unit_box());
-  mpm::ParticleStore store;
-  const double lo[3] = {0.3, 0.3, 0.3}, hi[3] = {0.7, 0.7, 0.7};
-  mpm::seed_box(store, unit_box(), s.params().origin, s.params().h, 2, lo, hi, 1000.0);
+  mpm::Solver &s = *solver;
+  mpm::Coupling &c = *coupling;
+  seed_cube(0.3, 0.7);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> vel(-1, 1), pos(0.25, 0.75), mass(0.01, 0.03);
   mpm::ParticleViews p = store.views();
@@ -115,13 +126,10 @@ TEST_P(CouplingTest, ConservesTotalMomentum) {
 
 // Everything moving at one velocity keeps it: points, coupled and uncoupled grains.
 TEST_P(CouplingTest, RigidTranslationStaysRigid) {
-  mpm::Solver s(params(), material(), unit_box());
-  mpm::Coupling c(s);
-  c.set_decomposition(unit_box());
-  mpm::ParticleStore store;
+  mpm::Solver &s = *solver;
+  mpm::Coupling &c = *coupling;
   const Eigen::Vector3d u(0.3, -0.2, 0.1);
-  const double lo[3] = {0.3, 0.3, 0.3}, hi[3] = {0.7, 0.7, 0.7};
-  mpm::seed_box(store, unit_box(), s.params().origin, s.params().h, 2, lo, hi, 1000.0, u.data());
+  seed_cube(0.3, 0.7, u.data());
   Grains g;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> pos(0.3, 0.7);
@@ -141,12 +149,9 @@ TEST_P(CouplingTest, RigidTranslationStaysRigid) {
 
 // A grain takes part only when its whole stencil carries MPM mass, and only when it is a candidate.
 TEST_P(CouplingTest, CouplesOnlyCoveredCandidates) {
-  mpm::Solver s(params(), material(), unit_box());
-  mpm::Coupling c(s);
-  c.set_decomposition(unit_box());
-  mpm::ParticleStore store;
-  const double lo[3] = {0.3, 0.3, 0.3}, hi[3] = {0.7, 0.7, 0.7};
-  mpm::seed_box(store, unit_box(), s.params().origin, s.params().h, 2, lo, hi, 1000.0);
+  mpm::Solver &s = *solver;
+  mpm::Coupling &c = *coupling;
+  seed_cube(0.3, 0.7);
   Grains g;
   g.add(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(1, 0, 0), 0.02);    // deep inside
   g.add(Eigen::Vector3d(0.52, 0.5, 0.5), Eigen::Vector3d(1, 0, 0), 0.02);   // inside, not a candidate
@@ -169,13 +174,10 @@ TEST_P(CouplingTest, CouplesOnlyCoveredCandidates) {
 // Grains on a lattice inside resting material: every node with DEM mass has the same mass ratio, so an
 // interior grain ends with exactly the mixture's mean velocity (1e-12).
 TEST_P(CouplingTest, UniformMixtureTakesMeanVelocity) {
-  mpm::Solver s(params(), material(), unit_box());
-  mpm::Coupling c(s);
-  c.set_decomposition(unit_box());
-  mpm::ParticleStore store;
+  mpm::Solver &s = *solver;
+  mpm::Coupling &c = *coupling;
   const double h = s.params().h;
-  const double lo[3] = {0.1, 0.1, 0.1}, hi[3] = {0.9, 0.9, 0.9};
-  mpm::seed_box(store, unit_box(), s.params().origin, h, 2, lo, hi, 1000.0);
+  seed_cube(0.1, 0.9);
   const double point_mass_per_cell = 1000.0 * h * h * h;
   // One grain a cell on a lattice of spacing h: by the partition of unity every node it reaches gets
   // the same DEM mass, a quarter of the MPM node mass, so v = 1 x 1/4 / (1 + 1/4) = 0.2.
