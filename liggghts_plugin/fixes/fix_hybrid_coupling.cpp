@@ -66,8 +66,7 @@ struct CellHash {
 struct CellBin {
   double mass = 0.0;
   double momentum[3] = {0, 0, 0};
-  double stress_volume[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // sum of (Cauchy stress x grain volume share) [Pa m^3]
-  double stress_mass = 0.0;                              // full mass of the grains that contributed stress
+  double stress_volume[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // share of the grains' stress x volume [Pa m^3]
 };
 
 }  // namespace
@@ -592,17 +591,15 @@ void FixHybridCoupling::convert_by_labels() {
     const double keep = label == kContinuum ? 0.0 : w * full;
     if (label == kHybrid && base_of_[t]) continue;  // already hybrid
     const double give = current - keep;
-    const double share = give / full;  // fraction of the grain's full mass that becomes continuum
     CellKey key{static_cast<long>(std::floor((atom->x[i][0] - solver_params_.origin[0]) / h)),
                 static_cast<long>(std::floor((atom->x[i][1] - solver_params_.origin[1]) / h)),
                 static_cast<long>(std::floor((atom->x[i][2] - solver_params_.origin[2]) / h))};
     CellBin &b = bins[key];
     b.mass += give;
     for (int d = 0; d < 3; ++d) b.momentum[d] += give * atom->v[i][d];
-    // The grain's stress x volume (its stress/atom value), undoing the weight it had when it was measured.
-    const double unweight = full / current;
-    for (int e = 0; e < 9; ++e) b.stress_volume[e] += share * unweight * state_[i][kTau + e];
-    b.stress_mass += give;
+    // The continuum takes the same share of the grain's stress x volume (its stress/atom value) as of its
+    // mass: give/current of what it carried when measured (a twin's contact forces are weighted).
+    for (int e = 0; e < 9; ++e) b.stress_volume[e] += give / current * state_[i][kTau + e];
     if (label == kContinuum) {
       remove[i] = 1;
       ++removed;
@@ -651,7 +648,7 @@ void FixHybridCoupling::convert_by_labels() {
     // Cauchy stress of the material the grains leave behind, over the volume it fills as continuum.
     mpm::Mat3 sigma;
     for (int r = 0; r < 3; ++r)
-      for (int s = 0; s < 3; ++s) sigma(r, s) = b.stress_volume[3 * r + s] / (b.stress_mass / rho_c);
+      for (int s = 0; s < 3; ++s) sigma(r, s) = b.stress_volume[3 * r + s] / (b.mass / rho_c);
     mpm::Mat3 Fe = law.elastic_state_from_cauchy(sigma, 0.0);
     const double J = Fe.determinant();
     for (const auto &x : use) {
@@ -757,7 +754,7 @@ void FixHybridCoupling::restart(char *buf) {
   conversions_total_ = static_cast<long>(list[2]);
 }
 
-// Global diagnostics for thermo_style: f_ID[1..14] (doc/fix_hybrid_coupling.md).
+// Global diagnostics for thermo_style: f_ID[1..21] (doc/fix_hybrid_coupling.md).
 double FixHybridCoupling::compute_vector(int n) {
   // thermo asks for the entries one by one: reduce once per step.
   if (vector_step_ == update->ntimestep) return vector_cache_[n];
@@ -786,8 +783,8 @@ double FixHybridCoupling::compute_vector(int n) {
   MPI_Allreduce(local, sums, kVectorSize, MPI_DOUBLE, MPI_SUM, world);
   sums[10] = last_conversion_[0];
   sums[11] = last_conversion_[1];
-  double t = mpm_seconds_;
-  MPI_Allreduce(&t, &sums[13], 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&mpm_seconds_, &sums[13], 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&coupling_seconds_, &sums[20], 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(wall_force_, &sums[14], 3, MPI_DOUBLE, MPI_SUM, world);
   for (int d = 0; d < 3; ++d) sums[17 + d] = sums[4] > 0 ? sums[17 + d] / sums[4] : 0.0;  // hybrid band's centre
   std::memcpy(vector_cache_, sums, sizeof sums);

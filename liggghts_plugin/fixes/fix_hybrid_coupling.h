@@ -34,7 +34,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   static constexpr int kState = 31;
   static constexpr int kF = 0, kC = 9, kTau = 18, kQ = 27, kVc = 28, kVol0 = 29, kShare = 30;
   /// compute_vector entries (doc/fix_hybrid_coupling.md lists them).
-  static constexpr int kVectorSize = 20;
+  static constexpr int kVectorSize = 21;
 
   FixHybridCoupling(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
   ~FixHybridCoupling() override;
