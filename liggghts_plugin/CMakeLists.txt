@@ -31,6 +31,7 @@ add_library(liggghts_hybrid SHARED
   deck_args.cpp
   fixes/fix_mpm_material.cpp
   fixes/fix_hybrid_coupling.cpp
+  computes/compute_hybrid_stats.cpp
   driver.cpp
   c_api.cpp)
 add_library(liggghts_hybrid::plugin ALIAS liggghts_hybrid)

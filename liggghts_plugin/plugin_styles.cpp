@@ -1,6 +1,7 @@
 // Every style the plugin ships is listed here, and only here.
 #include "style_registry.h"
 
+#include "computes/compute_hybrid_stats.h"
 #include "fixes/fix_hybrid_coupling.h"
 #include "fixes/fix_mpm_material.h"
 
@@ -11,6 +12,7 @@ const StyleTable &plugin_styles() {
     StyleTable t;
     t.add_fix("mpm/material", &make_fix<FixMpmMaterial>);
     t.add_fix("hybrid/coupling", &make_fix<FixHybridCoupling>);
+    t.add_compute("hybrid/stats", &make_compute<ComputeHybridStats>);
     return t;
   }();
   return table;

@@ -67,6 +67,7 @@ struct CellBin {
   double mass = 0.0;
   double momentum[3] = {0, 0, 0};
   double stress_volume[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // share of the grains' stress x volume [Pa m^3]
+  double share = 1.0;  // continuum share of the cell's material: 1 - w in a hybrid cell, 1 in a continuum one
 };
 
 }  // namespace
@@ -82,11 +83,14 @@ FixHybridCoupling::FixHybridCoupling(LAMMPS *lmp, int narg, char **arg) : Fix(lm
   create_attribute = 1;
   force_reneighbor = 1;
   next_reneighbor = -1;
+  peratom_flag = 1;
+  size_peratom_cols = 2;
+  peratom_freq = 1;
   state_ = nullptr;
   grow_arrays(atom->nmax);
   atom->add_callback(0);
   atom->add_callback(1);
-  for (int i = 0; i < atom->nlocal; ++i) reset_state(i);
+  for (int i = 0; i < atom->nlocal; ++i) set_arrays(i);
 
   // Per-atom contact stress (contacts only, no kinetic part), read when grains become material points.
   stress_id_ = std::string(id) + "_contact_stress";
@@ -99,6 +103,7 @@ FixHybridCoupling::~FixHybridCoupling() {
   atom->delete_callback(id, 0);
   atom->delete_callback(id, 1);
   memory->destroy(state_);
+  memory->destroy(zone_);
   if (modify->find_compute(stress_id_.c_str()) >= 0) modify->delete_compute(stress_id_.c_str());
 }
 
@@ -419,6 +424,7 @@ void FixHybridCoupling::check_time_step() {
 void FixHybridCoupling::setup(int) {
   solver_->set_decomposition(host_decomposition());
   coupling_->set_decomposition(host_decomposition());
+  refresh_zone_output();
   check_time_step();
   if (conversion_pending_) {
     // Contact stress of this configuration, carried by each grain into the conversion of the next step
@@ -465,6 +471,7 @@ void FixHybridCoupling::end_of_step() {
     deck_error_one(lmp, who(), e.what());
   }
   for (int d = 0; d < 3; ++d) wall_force_[d] = -solver_->wall_impulse()[d] / update->dt;
+  refresh_zone_output();
   mpm_seconds_ += seconds_since(t0);
 }
 
@@ -595,6 +602,7 @@ void FixHybridCoupling::convert_by_labels() {
                 static_cast<long>(std::floor((atom->x[i][1] - solver_params_.origin[1]) / h)),
                 static_cast<long>(std::floor((atom->x[i][2] - solver_params_.origin[2]) / h))};
     CellBin &b = bins[key];
+    b.share = label == kContinuum ? 1.0 : 1.0 - w;
     b.mass += give;
     for (int d = 0; d < 3; ++d) b.momentum[d] += give * atom->v[i][d];
     // The continuum takes the same share of the grain's stress x volume (its stress/atom value) as of its
@@ -668,7 +676,7 @@ void FixHybridCoupling::convert_by_labels() {
       for (int r = 0; r < 3; ++r)
         for (int s = 0; s < 3; ++s) st[kF + 3 * r + s] = Fe(r, s);
       st[kVol0] = (m / rho_c) / J;
-      st[kShare] = 1.0;
+      st[kShare] = b.share;
       const mpm::Mat3 tau = law.kirchhoff(Fe);
       for (int r = 0; r < 3; ++r)
         for (int s = 0; s < 3; ++s) st[kTau + 3 * r + s] = tau(r, s);
@@ -711,11 +719,44 @@ void FixHybridCoupling::reset_state(int i) {
   s[kShare] = 1.0;
 }
 
-void FixHybridCoupling::grow_arrays(int nmax) { memory->grow(state_, nmax, kState, "hybrid/coupling:state"); }
+void FixHybridCoupling::grow_arrays(int nmax) {
+  memory->grow(state_, nmax, kState, "hybrid/coupling:state");
+  memory->grow(zone_, nmax, 2, "hybrid/coupling:zone");
+  array_atom = zone_;
+}
 
-void FixHybridCoupling::copy_arrays(int i, int j, int) { std::memcpy(state_[j], state_[i], sizeof(double) * kState); }
+void FixHybridCoupling::copy_arrays(int i, int j, int) {
+  std::memcpy(state_[j], state_[i], sizeof(double) * kState);
+  zone_[j][0] = zone_[i][0];
+  zone_[j][1] = zone_[i][1];
+}
 
-void FixHybridCoupling::set_arrays(int i) { reset_state(i); }
+void FixHybridCoupling::set_arrays(int i) {
+  reset_state(i);
+  zone_[i][0] = 0.0;
+  zone_[i][1] = 1.0;
+}
+
+// For dump custom: f_ID[1] = role (0 discrete grain, 1 hybrid grain, 2 material point; -1 other atoms),
+// f_ID[2] = the share of the material this element carries (grain: its weight; point: its continuum share).
+void FixHybridCoupling::refresh_zone_output() {
+  for (int i = 0; i < atom->nlocal; ++i) {
+    const int t = atom->type[i];
+    if (t == point_type_) {
+      zone_[i][0] = 2.0;
+      zone_[i][1] = state_[i][kShare];
+    } else if (base_of_[t]) {
+      zone_[i][0] = 1.0;
+      zone_[i][1] = atom->rmass[i] / full_grain_mass(i);
+    } else if (twin_of_[t]) {
+      zone_[i][0] = 0.0;
+      zone_[i][1] = atom->rmass[i] / full_grain_mass(i);
+    } else {
+      zone_[i][0] = -1.0;
+      zone_[i][1] = 0.0;
+    }
+  }
+}
 
 int FixHybridCoupling::pack_exchange(int i, double *buf) {
   std::memcpy(buf, state_[i], sizeof(double) * kState);

@@ -96,6 +96,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
 
   // ---- conversions (pre_exchange of a forced re-neighbour step)
   void convert_by_labels();
+  void refresh_zone_output();
   void finish_atom_count_change();
   void reset_state(int i);
   double full_grain_mass(int i) const;
@@ -119,6 +120,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
 
   // state
   double **state_ = nullptr;
+  double **zone_ = nullptr;  // per-atom output: role (0 discrete grain, 1 hybrid grain, 2 point), weight
   std::unique_ptr<mpm::Solver> solver_;
   std::unique_ptr<mpm::Coupling> coupling_;
   std::vector<int> point_index_, grain_index_;

@@ -36,6 +36,10 @@ CASES = {
 }
 
 DECK_CASES = {
+    "stats_without_coupler": ("run             ${nhold}", "compute st all hybrid/stats\nrun             ${nhold}",
+                              ["compute st hybrid/stats", "needs exactly one argument"]),
+    "stats_of_other_fix": ("run             ${nhold}", "compute st all hybrid/stats gravi\nrun             ${nhold}",
+                           ["compute st hybrid/stats", "value 'gravi' is a fix of style 'gravity'"]),
     "missing_exclusion": ("exclude type 3 5", "", ["fix hyb", "keyword 'point_type' value '3'",
                                                    "neigh_modify exclude type 3 5"]),
     "twin_modulus_not_halved": ("youngsModulus peratomtype 1e7 5e6", "youngsModulus peratomtype 1e7 1e7",

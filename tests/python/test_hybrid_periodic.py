@@ -28,9 +28,27 @@ def test_random_gas_conserves_mass_and_momentum(workdir):
     # momentum scale: total mass x the 0.3 m/s velocity spread
     scale = m0 * 0.3
     for r in rows:
+        # the compute reports the coupler's vector
+        assert r["st[3]"] == r["hyb[3]"] and r["st[8]"] == r["hyb[8]"]
         assert abs(r["hyb[7]"] - m0) < 1e-10 * m0
         for k in ("hyb[8]", "hyb[9]", "hyb[10]"):
             assert abs(r[k] - rows[0][k]) < 1e-10 * scale, (r["Step"], k, r[k], rows[0][k])
+
+
+def test_dump_shows_roles_and_weights(workdir):
+    rows = periodic(workdir, RANDOM, 2, nsteps=200)
+    text = (workdir / "zone.dump").read_text().split("ITEM: TIMESTEP")[-1]
+    atoms = [line.split() for line in text.split("ITEM: ATOMS")[1].splitlines()[1:] if line.strip()]
+    roles = {}
+    for _, atype, role, share in atoms:
+        roles.setdefault((atype, role, share), 0)
+        roles[(atype, role, share)] += 1
+    last = rows[-1]
+    assert roles.get(("1", "0", "1"), 0) == last["hyb[1]"]  # discrete grains, weight 1
+    assert roles.get(("2", "1", "0.5"), 0) == last["hyb[2]"]  # hybrid grains, weight 0.5
+    points = {k: n for k, n in roles.items() if k[0] == "3"}
+    assert sum(points.values()) == last["hyb[3]"]
+    assert set(k[2] for k in points) == {"0.5", "1"}  # hybrid-cell and continuum-cell points
 
 
 def test_rigid_mixture_stays_rigid(workdir):

@@ -13,7 +13,7 @@ def test_registered_test_fix_runs_every_step(workdir, np):
     log = workdir / "log.counter"
     res = run(TESTING, ["-in", str(deck), "-log", str(log), "-var", "nsteps", "1000"], np, workdir)
     assert res.returncode == 0, res.stdout + res.stderr
-    assert "styles: fix mpm/material, fix hybrid/coupling, fix test/step_counter" in res.stdout
+    assert "styles: fix mpm/material, fix hybrid/coupling, fix test/step_counter, compute hybrid/stats" in res.stdout
     rows = thermo_table(log.read_text())
     assert [r["Step"] for r in rows] == [0, 500, 1000]
     # The fix is called once per step on every rank; its count is the step number.
