@@ -17,6 +17,8 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_gravity.h"
+#include "fix_particledistribution_discrete.h"
+#include "fix_template_sphere.h"
 #include "fix_mesh_surface.h"
 #include "fix_property_global.h"
 #include "fix_wall_gran.h"
@@ -25,6 +27,7 @@
 #include "modify.h"
 #include "neighbor.h"
 #include "primitive_wall.h"
+#include "random_park.h"
 #include "region.h"
 #include "tri_mesh.h"
 #include "update.h"
@@ -42,6 +45,11 @@ namespace {
 
 // Reads Neighbor's protected type-exclusion list (`neigh_modify exclude type I J`) without an instance:
 // a pointer-to-member formed through a derived class applies to the base object.
+// The number fractions of a particle distribution's templates are protected; read them the same way.
+struct DistributionWeights : FixParticledistributionDiscrete {
+  static double *of(FixParticledistributionDiscrete *f) { return f->*(&DistributionWeights::distweight); }
+};
+
 struct NeighborExclusions : Neighbor {
   static int count(Neighbor *n) { return n->*(&NeighborExclusions::nex_type); }
   static int *first(Neighbor *n) { return n->*(&NeighborExclusions::ex1_type); }
@@ -156,6 +164,21 @@ void FixHybridCoupling::parse(int narg, char **arg) {
       pins_.push_back(p);
     } else if (kw == "convert_at_start") {
       convert_at_start_ = a.yes_no(kw);
+    } else if (kw == "every") {
+      every_ = a.integer(kw, 0, 1000000000);
+      // the contact stress is tallied on the step before a conversion, scheduled at the one before that
+      if (every_ == 1) a.fail("keyword 'every' value '1' is below 2 (0 = convert only at the start)");
+    } else if (kw == "distribution") {
+      distribution_id_ = a.word(kw);
+    } else if (kw == "overlap") {
+      overlap_ = a.real(kw, 0, 0.5);
+    } else if (kw == "attempts") {
+      attempts_ = a.integer(kw, 1, 100000);
+    } else if (kw == "seed") {
+      seed_ = a.integer(kw, 10001, 2147483646);
+      bool prime = true;
+      for (int q = 2; static_cast<long>(q) * q <= seed_ && prime; ++q) prime = seed_ % q != 0;
+      if (!prime) a.fail("keyword 'seed' value '" + std::to_string(seed_) + "' is not a prime (> 10000)");
     } else if (kw == "cfl") {
       solver_params_.cfl = a.real(kw, 0, 1, true);
     } else if (kw == "local_damping") {
@@ -179,6 +202,12 @@ void FixHybridCoupling::parse(int narg, char **arg) {
   } catch (const mpm::ParameterError &e) {
     a.fail(e.what());
   }
+  if (every_ > 0 && distribution_id_.empty())
+    a.fail("keyword 'every' value '" + std::to_string(every_) +
+           "' needs keyword 'distribution' (the grains that points in discrete cells become)");
+  if (!distribution_id_.empty() && seed_ == 0)
+    a.fail("keyword 'distribution' value '" + distribution_id_ + "' needs keyword 'seed' (a prime > 10000)");
+  if (seed_ > 0) random_.reset(new RanPark(lmp, std::to_string(seed_).c_str(), true));
   point_radius_ = 0.01 * solver_params_.h;
   conversion_pending_ = convert_at_start_;
 }
@@ -204,6 +233,7 @@ void FixHybridCoupling::init() {
   }
   check_host_configuration();
   read_gravity();
+  read_distribution();
 
   mpm::SolverParams sp = solver_params_;
   sp.migration_margin = neighbor->skin;  // points move up to skin/2 between re-neighbour steps; margin doubled
@@ -221,7 +251,9 @@ void FixHybridCoupling::init() {
   build_walls();
 
   stress_ = modify->find_compute_id(stress_id_.c_str());
-  if (conversion_pending_ && stress_) stress_->addstep(update->ntimestep);
+  // The setup step's contact stress is needed when a conversion comes right after it.
+  if (conversion_pending_ || (every_ > 0 && next_conversion_ - 1 == update->ntimestep))
+    stress_->addstep(update->ntimestep);
 }
 
 void FixHybridCoupling::check_host_configuration() {
@@ -292,6 +324,33 @@ void FixHybridCoupling::check_host_configuration() {
                                      std::to_string(j) + " differs from that of their base types " +
                                      std::to_string(base(i)) + " " + std::to_string(base(j)));
   }
+}
+
+void FixHybridCoupling::read_distribution() {
+  templates_.clear();
+  if (distribution_id_.empty()) return;
+  const int f = modify->find_fix(distribution_id_.c_str());
+  if (f < 0) deck_error(lmp, who(), "keyword 'distribution' value '" + distribution_id_ + "' is not a fix id");
+  auto *pdd = dynamic_cast<FixParticledistributionDiscrete *>(modify->fix[f]);
+  if (!pdd)
+    deck_error(lmp, who(), "keyword 'distribution' value '" + distribution_id_ + "' is a fix of style '" +
+                               modify->fix[f]->style + "', not particledistribution/discrete");
+  const double *weights = DistributionWeights::of(pdd);
+  double cumulative = 0.0;
+  for (int k = 0; k < pdd->n_particletemplates(); ++k) {
+    FixTemplateSphere *tp = pdd->get_template(k);
+    const std::string tid = tp->id;
+    if (tp->min_rad() != tp->max_rad())
+      deck_error(lmp, who(), "keyword 'distribution' value '" + distribution_id_ + "': template " + tid +
+                                 " has a radius distribution; enrichment needs constant-radius templates");
+    const int type = tp->maxtype();
+    if (type < 1 || type >= static_cast<int>(twin_of_.size()) || !twin_of_[type])
+      deck_error(lmp, who(), "keyword 'distribution' value '" + distribution_id_ + "': template " + tid +
+                                 " makes type " + std::to_string(type) + ", which has no 'twin'");
+    cumulative += weights[k];
+    templates_.push_back({type, tp->max_rad(), tp->massexpect() / tp->volexpect(), cumulative});
+  }
+  for (Template &t : templates_) t.cumulative /= cumulative;
 }
 
 void FixHybridCoupling::read_gravity() {
@@ -426,23 +485,29 @@ void FixHybridCoupling::setup(int) {
   coupling_->set_decomposition(host_decomposition());
   refresh_zone_output();
   check_time_step();
+  // Group membership of each DEM type's grains (integrator, gravity, walls), for grains made later.
+  std::vector<int> mask(atom->ntypes + 1, 0);
+  for (int i = 0; i < atom->nlocal; ++i) {
+    const int t = atom->type[i];
+    const int base = base_of_[t] ? base_of_[t] : t;
+    if (t != point_type_) mask[base] |= atom->mask[i];
+  }
+  grain_mask_.assign(atom->ntypes + 1, 0);
+  MPI_Allreduce(mask.data(), grain_mask_.data(), atom->ntypes + 1, MPI_INT, MPI_BOR, world);
+  for (const Template &t : templates_)
+    if (!grain_mask_[t.type]) grain_mask_[t.type] = 1 | groupbit;
   if (conversion_pending_) {
-    // Contact stress of this configuration, carried by each grain into the conversion of the next step
-    // (atoms may only be created and deleted in pre_exchange of a re-neighbour step).
-    stress_->compute_peratom();
-    double **s = stress_->array_atom;
-    for (int i = 0; i < atom->nlocal; ++i) {
-      if (atom->type[i] == point_type_) continue;
-      double *tau = state_[i] + kTau;
-      // columns xx yy zz xy xz yz, in pressure x volume, negative in compression (Cauchy sign)
-      tau[0] = s[i][0];
-      tau[4] = s[i][1];
-      tau[8] = s[i][2];
-      tau[1] = tau[3] = s[i][3];
-      tau[2] = tau[6] = s[i][4];
-      tau[5] = tau[7] = s[i][5];
-    }
-    next_reneighbor = update->ntimestep + 1;
+    stash_contact_stress();
+    next_conversion_ = update->ntimestep + 1;
+    next_reneighbor = next_conversion_;
+  } else if (every_ > 0 && next_conversion_ > update->ntimestep) {
+    // a later run keeps the schedule of the earlier one
+    next_reneighbor = next_conversion_;
+    if (next_conversion_ - 1 == update->ntimestep) stash_contact_stress();
+  } else if (every_ > 0) {
+    schedule_next_conversion();
+  } else {
+    next_conversion_ = -1;
   }
 }
 
@@ -472,6 +537,7 @@ void FixHybridCoupling::end_of_step() {
   }
   for (int d = 0; d < 3; ++d) wall_force_[d] = -solver_->wall_impulse()[d] / update->dt;
   refresh_zone_output();
+  if (next_conversion_ > 0 && update->ntimestep == next_conversion_ - 1) stash_contact_stress();
   mpm_seconds_ += seconds_since(t0);
 }
 
@@ -572,35 +638,129 @@ double FixHybridCoupling::full_grain_mass(int i) const {
 }
 
 void FixHybridCoupling::pre_exchange() {
-  if (!conversion_pending_ || update->ntimestep != next_reneighbor) return;
+  if (next_conversion_ < 0 || update->ntimestep != next_conversion_) return;
   convert_by_labels();
   conversion_pending_ = false;
+  schedule_next_conversion();
 }
 
-// Grains in continuum cells become material points; grains in hybrid cells become their twin type and
-// hand (1 - w) of their mass to material points. Per cell, the points get exactly the mass and momentum
-// the grains gave up, and the cell's contact stress as elastic state.
+void FixHybridCoupling::schedule_next_conversion() {
+  next_conversion_ = every_ > 0 ? update->ntimestep + every_ : -1;
+  next_reneighbor = next_conversion_;
+  // The contact stress is read at the end of the step before the conversion: tally it then.
+  if (next_conversion_ > 0) stress_->addstep(next_conversion_ - 1);
+}
+
+// The contact stress of each grain, carried in its tau slots into the conversion of the next step
+// (atoms may only be created and deleted in pre_exchange of a re-neighbour step).
+void FixHybridCoupling::stash_contact_stress() {
+  stress_->compute_peratom();
+  double **s = stress_->array_atom;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (atom->type[i] == point_type_) continue;
+    double *tau = state_[i] + kTau;
+    // columns xx yy zz xy xz yz, in pressure x volume, negative in compression (Cauchy sign)
+    tau[0] = s[i][0];
+    tau[4] = s[i][1];
+    tau[8] = s[i][2];
+    tau[1] = tau[3] = s[i][3];
+    tau[2] = tau[6] = s[i][4];
+    tau[5] = tau[7] = s[i][5];
+  }
+}
+
+namespace {
+CellKey cell_of(const double *x, const double *origin, double h) {
+  return CellKey{static_cast<long>(std::floor((x[0] - origin[0]) / h)),
+                 static_cast<long>(std::floor((x[1] - origin[1]) / h)),
+                 static_cast<long>(std::floor((x[2] - origin[2]) / h))};
+}
+
+// What the material points of a discrete cell hand back to grains.
+struct EnrichmentPool {
+  double mass = 0.0;
+  double momentum[3] = {0, 0, 0};
+  std::vector<int> points;  // local points in the cell
+  std::vector<int> twins;   // local hybrid grains in the cell, to be restored to full weight
+};
+
+// Grains (local, ghost and newly created) hashed by position, for the overlap test of new grains.
+class GrainHash {
+ public:
+  explicit GrainHash(double cell) : cell_(cell) {}
+  void add(const double *x, double r) { map_[key(x)].push_back({x[0], x[1], x[2], r}); }
+  /// True when a sphere of radius r at x overlaps no hashed grain by more than `allowed`.
+  bool clear_of(const double *x, double r, double allowed) const {
+    const CellKey c = key(x);
+    for (long i = c.i - 1; i <= c.i + 1; ++i)
+      for (long j = c.j - 1; j <= c.j + 1; ++j)
+        for (long k = c.k - 1; k <= c.k + 1; ++k) {
+          auto it = map_.find(CellKey{i, j, k});
+          if (it == map_.end()) continue;
+          for (const auto &g : it->second) {
+            const double dx = g[0] - x[0], dy = g[1] - x[1], dz = g[2] - x[2];
+            const double reach = g[3] + r - allowed;
+            if (dx * dx + dy * dy + dz * dz < reach * reach) return false;
+          }
+        }
+    return true;
+  }
+
+ private:
+  CellKey key(const double *x) const {
+    return CellKey{static_cast<long>(std::floor(x[0] / cell_)), static_cast<long>(std::floor(x[1] / cell_)),
+                   static_cast<long>(std::floor(x[2] / cell_))};
+  }
+  double cell_;
+  std::unordered_map<CellKey, std::vector<std::array<double, 4>>, CellHash> map_;
+};
+}  // namespace
+
+// Re-partitions the material by the current cell labels, conserving mass and momentum per cell:
+// - homogenization: grains in continuum cells hand all their mass, grains of full weight in hybrid cells
+//   (1 - w) of it, to the material points of their cell (new ppc^3 points when the cell has none);
+// - enrichment: the points of a discrete cell restore its hybrid grains to full weight, then become new
+//   grains (dart throwing, radii from the deck's particle distribution, overlap <= `overlap` d), with the
+//   points' mean velocity. What is less than the next grain's mass stays on one point of the cell.
 void FixHybridCoupling::convert_by_labels() {
   for (Pin &p : pins_) domain->regions[p.region]->prematch();
   const double h = solver_params_.h, w = hybrid_weight_;
+  const double *origin = solver_params_.origin;
   const double rho_c = material_->params().density;
+  const int nlocal0 = atom->nlocal;
+  std::vector<char> remove(nlocal0, 0);
   std::unordered_map<CellKey, CellBin, CellHash> bins;
-  std::vector<char> remove(atom->nlocal, 0);
-  int nlocal = atom->nlocal;
-  double removed = 0, reweighted = 0;
-  for (int i = 0; i < nlocal; ++i) {
+  std::unordered_map<CellKey, std::vector<int>, CellHash> points_in_cell;
+  std::unordered_map<CellKey, EnrichmentPool, CellHash> pools;
+  double homogenized = 0, points_created = 0, grains_created = 0, points_removed = 0, twins_restored = 0;
+
+  for (int i = 0; i < nlocal0; ++i) {
     const int t = atom->type[i];
-    if (t == point_type_ || !(twin_of_[t] || base_of_[t])) continue;
+    const bool point = t == point_type_, grain = !point && (twin_of_[t] || base_of_[t]);
+    if (!point && !grain) continue;
+    const CellKey key = cell_of(atom->x[i], origin, h);
     const Label label = label_at(atom->x[i]);
-    if (label == kDiscrete) continue;
+    if (point) {
+      if (label == kDiscrete) {
+        EnrichmentPool &p = pools[key];
+        p.mass += atom->rmass[i];
+        for (int d = 0; d < 3; ++d) p.momentum[d] += atom->rmass[i] * atom->v[i][d];
+        p.points.push_back(i);
+      } else {
+        points_in_cell[key].push_back(i);
+        state_[i][kShare] = label == kContinuum ? 1.0 : 1.0 - w;
+      }
+      continue;
+    }
+    if (label == kDiscrete) {
+      if (base_of_[t]) pools[key].twins.push_back(i);
+      continue;
+    }
+    if (label == kHybrid && base_of_[t]) continue;  // already hybrid
     const double full = full_grain_mass(i);
     const double current = atom->rmass[i];
     const double keep = label == kContinuum ? 0.0 : w * full;
-    if (label == kHybrid && base_of_[t]) continue;  // already hybrid
     const double give = current - keep;
-    CellKey key{static_cast<long>(std::floor((atom->x[i][0] - solver_params_.origin[0]) / h)),
-                static_cast<long>(std::floor((atom->x[i][1] - solver_params_.origin[1]) / h)),
-                static_cast<long>(std::floor((atom->x[i][2] - solver_params_.origin[2]) / h))};
     CellBin &b = bins[key];
     b.share = label == kContinuum ? 1.0 : 1.0 - w;
     b.mass += give;
@@ -608,44 +768,69 @@ void FixHybridCoupling::convert_by_labels() {
     // The continuum takes the same share of the grain's stress x volume (its stress/atom value) as of its
     // mass: give/current of what it carried when measured (a twin's contact forces are weighted).
     for (int e = 0; e < 9; ++e) b.stress_volume[e] += give / current * state_[i][kTau + e];
+    ++homogenized;
     if (label == kContinuum) {
       remove[i] = 1;
-      ++removed;
     } else {
       atom->type[i] = twin_of_[t];
       atom->rmass[i] = keep;
-      ++reweighted;
     }
   }
-  // Delete converted grains (copy the last atom into the hole; fixes' arrays follow through copy()).
-  for (int i = 0; i < nlocal;) {
-    if (remove[i]) {
-      atom->avec->copy(nlocal - 1, i, 1);
-      remove[i] = remove[nlocal - 1];
-      --nlocal;
-    } else {
-      ++i;
-    }
-  }
-  atom->nlocal = nlocal;
 
-  // New points: ppc^3 per cell at sub-cell centres, those inside this rank's subdomain when there are
-  // any (a cell cut by a subdomain face gets points from both ranks, each with its own grains' mass).
-  const mpm::DruckerPrager law(material_->params());
-  double created = 0;
+  // The overlap test of new grains sees local and ghost grains as they are now: creating atoms below
+  // overwrites ghost slots.
+  const bool enrich = !pools.empty() && !templates_.empty();
+  double rmax = 0.0;
+  for (const Template &tp : templates_) rmax = std::max(rmax, tp.radius);
+  const int nall = atom->nlocal + atom->nghost;
+  for (int i = 0; i < nall; ++i)
+    if (atom->type[i] != point_type_) rmax = std::max(rmax, atom->radius[i]);
+  GrainHash hash(2.0 * std::max(rmax, 1e-300));
+  if (enrich)
+    for (int i = 0; i < nall; ++i)
+      if (atom->type[i] != point_type_ && (i >= nlocal0 || !remove[i])) hash.add(atom->x[i], atom->radius[i]);
+  // New grains stay 2 rmax inside faces shared with another rank (or with a periodic image), so that
+  // grains made at the same time on both sides cannot overlap.
+  double lo[3], hi[3];
+  {
+    const mpm::Decomposition dec = host_decomposition();
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = domain->sublo[d] + ((dec.at_lo[d] && !dec.periodic[d]) ? 0.0 : 2.0 * rmax);
+      hi[d] = domain->subhi[d] - ((dec.at_hi[d] && !dec.periodic[d]) ? 0.0 : 2.0 * rmax);
+    }
+  }
+
   for (int f = 0; f < modify->nfix; ++f)
     if (modify->fix[f]->create_attribute) modify->fix[f]->pre_set_arrays();
+
+  // ---- homogenization
+  const mpm::DruckerPrager law(material_->params());
   for (const auto &kv : bins) {
     const CellKey &c = kv.first;
     const CellBin &b = kv.second;
     if (b.mass <= 0.0) continue;
+    auto existing = points_in_cell.find(c);
+    if (existing != points_in_cell.end() && !existing->second.empty()) {
+      // Into the cell's points, in proportion to their mass; density (mass / volume) is kept.
+      double total = 0.0;
+      for (int i : existing->second) total += atom->rmass[i];
+      for (int i : existing->second) {
+        const double m = atom->rmass[i], dm = b.mass * m / total;
+        for (int d = 0; d < 3; ++d) atom->v[i][d] = (m * atom->v[i][d] + b.momentum[d] * m / total) / (m + dm);
+        state_[i][kVol0] *= (m + dm) / m;
+        atom->rmass[i] = m + dm;
+      }
+      continue;
+    }
+    // New points: ppc^3 at sub-cell centres, those inside this rank's subdomain when there are any (a cell
+    // cut by a subdomain face gets points from both ranks, each with its own grains' mass).
     std::vector<std::array<double, 3>> sites, inside;
     for (int a = 0; a < ppc_; ++a)
       for (int bb = 0; bb < ppc_; ++bb)
         for (int cc = 0; cc < ppc_; ++cc) {
-          const std::array<double, 3> x = {solver_params_.origin[0] + (c.i + (a + 0.5) / ppc_) * h,
-                                            solver_params_.origin[1] + (c.j + (bb + 0.5) / ppc_) * h,
-                                            solver_params_.origin[2] + (c.k + (cc + 0.5) / ppc_) * h};
+          const std::array<double, 3> x = {origin[0] + (c.i + (a + 0.5) / ppc_) * h,
+                                            origin[1] + (c.j + (bb + 0.5) / ppc_) * h,
+                                            origin[2] + (c.k + (cc + 0.5) / ppc_) * h};
           sites.push_back(x);
           bool mine = true;
           for (int d = 0; d < 3; ++d) mine = mine && x[d] >= domain->sublo[d] && x[d] < domain->subhi[d];
@@ -657,45 +842,150 @@ void FixHybridCoupling::convert_by_labels() {
     mpm::Mat3 sigma;
     for (int r = 0; r < 3; ++r)
       for (int s = 0; s < 3; ++s) sigma(r, s) = b.stress_volume[3 * r + s] / (b.mass / rho_c);
-    mpm::Mat3 Fe = law.elastic_state_from_cauchy(sigma, 0.0);
+    const mpm::Mat3 Fe = law.elastic_state_from_cauchy(sigma, 0.0);
+    const mpm::Mat3 tau = law.kirchhoff(Fe);
     const double J = Fe.determinant();
     for (const auto &x : use) {
-      atom->avec->create_atom(point_type_, const_cast<double *>(x.data()));
-      const int n = atom->nlocal - 1;
-      atom->mask[n] = 1;
-      for (int d = 0; d < 3; ++d) {
-        atom->v[n][d] = b.momentum[d] / b.mass;
-        atom->omega[n][d] = 0.0;
-      }
-      atom->radius[n] = point_radius_;
-      atom->density[n] = rho_c;
-      atom->rmass[n] = m;
-      for (int f = 0; f < modify->nfix; ++f)
-        if (modify->fix[f]->create_attribute) modify->fix[f]->set_arrays(n);
+      const double v[3] = {b.momentum[0] / b.mass, b.momentum[1] / b.mass, b.momentum[2] / b.mass};
+      const int n = create_element(point_type_, x.data(), point_radius_, rho_c, m, v, 1);
       double *st = state_[n];
       for (int r = 0; r < 3; ++r)
-        for (int s = 0; s < 3; ++s) st[kF + 3 * r + s] = Fe(r, s);
+        for (int s = 0; s < 3; ++s) {
+          st[kF + 3 * r + s] = Fe(r, s);
+          st[kTau + 3 * r + s] = tau(r, s);
+        }
       st[kVol0] = (m / rho_c) / J;
       st[kShare] = b.share;
-      const mpm::Mat3 tau = law.kirchhoff(Fe);
-      for (int r = 0; r < 3; ++r)
-        for (int s = 0; s < 3; ++s) st[kTau + 3 * r + s] = tau(r, s);
-      ++created;
+      ++points_created;
     }
   }
+
+  // ---- enrichment
+  if (!pools.empty()) {
+    bool any_points = false;
+    for (const auto &kv : pools) any_points |= !kv.second.points.empty();
+    if (any_points && templates_.empty())
+      deck_error_one(lmp, who(), "material points entered a discrete cell, and no keyword 'distribution' says "
+                                 "which grains to make of them");
+  }
+  if (enrich) {
+    for (auto &kv : pools) {
+      EnrichmentPool &pool = kv.second;
+      if (pool.points.empty()) continue;  // hybrid grains in a discrete cell wait for continuum mass
+      const CellKey &c = kv.first;
+      double M = pool.mass, P[3] = {pool.momentum[0], pool.momentum[1], pool.momentum[2]};
+      const double vpool[3] = {P[0] / M, P[1] / M, P[2] / M};
+      for (int i : pool.twins) {
+        const double full = full_grain_mass(i), need = full - atom->rmass[i];
+        if (need > M) break;
+        for (int d = 0; d < 3; ++d) {
+          atom->v[i][d] = (atom->rmass[i] * atom->v[i][d] + need * vpool[d]) / full;
+          P[d] -= need * vpool[d];
+        }
+        atom->rmass[i] = full;
+        atom->type[i] = base_of_[atom->type[i]];
+        M -= need;
+        ++twins_restored;
+      }
+      while (M > 0.0) {
+        const Template &tp = draw_template();
+        const double mg = tp.density * 4.0 / 3.0 * M_PI * tp.radius * tp.radius * tp.radius;
+        if (mg > M) break;
+        double x[3];
+        bool found = false;
+        for (int attempt = 0; attempt < attempts_ && !found; ++attempt) {
+          for (int d = 0; d < 3; ++d) {
+            const long ci = d == 0 ? c.i : (d == 1 ? c.j : c.k);
+            x[d] = origin[d] + (ci + random_->uniform()) * h;
+          }
+          found = true;
+          for (int d = 0; d < 3 && found; ++d) found = x[d] >= lo[d] && x[d] < hi[d];
+          found = found && clear_of_walls(x, tp.radius) && hash.clear_of(x, tp.radius, 2.0 * overlap_ * tp.radius);
+        }
+        if (!found) break;
+        create_element(tp.type, x, tp.radius, tp.density, mg, vpool, grain_mask_[tp.type]);
+        hash.add(x, tp.radius);
+        for (int d = 0; d < 3; ++d) P[d] -= mg * vpool[d];
+        M -= mg;
+        ++grains_created;
+      }
+      // The rest stays on the first point; the others go.
+      const int keeper = M > 0.0 ? pool.points.front() : -1;
+      for (int i : pool.points) {
+        if (i == keeper) {
+          state_[i][kVol0] *= M / atom->rmass[i];
+          atom->rmass[i] = M;
+          for (int d = 0; d < 3; ++d) atom->v[i][d] = P[d] / M;
+        } else {
+          remove[i] = 1;
+          ++points_removed;
+        }
+      }
+    }
+  }
+
+  // Delete what was converted (the last atom moves into the hole; fixes' arrays follow through copy()).
+  remove.resize(atom->nlocal, 0);
+  int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal;) {
+    if (remove[i]) {
+      atom->avec->copy(nlocal - 1, i, 1);
+      remove[i] = remove[nlocal - 1];
+      --nlocal;
+    } else {
+      ++i;
+    }
+  }
+  atom->nlocal = nlocal;
   finish_atom_count_change();
-  double mine[2] = {removed + reweighted, created}, all[2];
-  MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_SUM, world);
-  last_conversion_[0] = all[0];
-  last_conversion_[1] = all[1];
+
+  double mine[5] = {homogenized, points_created, grains_created, points_removed, twins_restored}, all[5];
+  MPI_Allreduce(mine, all, 5, MPI_DOUBLE, MPI_SUM, world);
+  for (int k = 0; k < 5; ++k) last_conversion_[k] = all[k];
   ++conversions_total_;
   if (comm->me == 0) {
-    char line[256];
-    std::snprintf(line, sizeof line, "%s: converted %.0f grains into %.0f material points at step " BIGINT_FORMAT "\n",
-                  who().c_str(), all[0], all[1], update->ntimestep);
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "%s: step " BIGINT_FORMAT ": %.0f grains homogenized into %.0f new material points; %.0f points "
+                  "enriched into %.0f new grains, %.0f hybrid grains restored\n",
+                  who().c_str(), update->ntimestep, all[0], all[1], all[3], all[2], all[4]);
     if (screen) std::fputs(line, screen);
     if (logfile) std::fputs(line, logfile);
   }
+}
+
+// Appends an atom the way fix insert does, with every create_attribute fix's per-atom data set.
+int FixHybridCoupling::create_element(int type, const double *x, double radius, double density, double mass,
+                                      const double *v, int mask) {
+  atom->avec->create_atom(type, const_cast<double *>(x));
+  const int n = atom->nlocal - 1;
+  atom->mask[n] = mask;
+  for (int d = 0; d < 3; ++d) {
+    atom->v[n][d] = v[d];
+    atom->omega[n][d] = 0.0;
+  }
+  atom->radius[n] = radius;
+  atom->density[n] = density;
+  atom->rmass[n] = mass;
+  for (int f = 0; f < modify->nfix; ++f)
+    if (modify->fix[f]->create_attribute) modify->fix[f]->set_arrays(n);
+  return n;
+}
+
+bool FixHybridCoupling::clear_of_walls(const double *x, double r) const {
+  const Eigen::Vector3d p(x[0], x[1], x[2]);
+  for (const mpm::Wall &wall : solver_->walls()) {
+    Eigen::Vector3d normal;
+    if (wall.distance(p, solver_->time(), normal) < r * (1.0 - 2.0 * overlap_)) return false;
+  }
+  return true;
+}
+
+const FixHybridCoupling::Template &FixHybridCoupling::draw_template() {
+  const double u = random_->uniform();
+  for (const Template &t : templates_)
+    if (u < t.cumulative) return t;
+  return templates_.back();
 }
 
 void FixHybridCoupling::finish_atom_count_change() {
@@ -795,7 +1085,7 @@ void FixHybridCoupling::restart(char *buf) {
   conversions_total_ = static_cast<long>(list[2]);
 }
 
-// Global diagnostics for thermo_style: f_ID[1..21] (doc/fix_hybrid_coupling.md).
+// Global diagnostics for thermo_style: f_ID[1..24] (doc/fix_hybrid_coupling.md).
 double FixHybridCoupling::compute_vector(int n) {
   // thermo asks for the entries one by one: reduce once per step.
   if (vector_step_ == update->ntimestep) return vector_cache_[n];
@@ -824,6 +1114,9 @@ double FixHybridCoupling::compute_vector(int n) {
   MPI_Allreduce(local, sums, kVectorSize, MPI_DOUBLE, MPI_SUM, world);
   sums[10] = last_conversion_[0];
   sums[11] = last_conversion_[1];
+  sums[21] = last_conversion_[2];
+  sums[22] = last_conversion_[3];
+  sums[23] = last_conversion_[4];
   MPI_Allreduce(&mpm_seconds_, &sums[13], 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(&coupling_seconds_, &sums[20], 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(wall_force_, &sums[14], 3, MPI_DOUBLE, MPI_SUM, world);

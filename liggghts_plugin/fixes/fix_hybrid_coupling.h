@@ -20,6 +20,7 @@
 namespace LAMMPS_NS {
 class Compute;
 class FixWallGran;
+class RanPark;
 }  // namespace LAMMPS_NS
 
 namespace liggghts_hybrid {
@@ -34,7 +35,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   static constexpr int kState = 31;
   static constexpr int kF = 0, kC = 9, kTau = 18, kQ = 27, kVc = 28, kVol0 = 29, kShare = 30;
   /// compute_vector entries (doc/fix_hybrid_coupling.md lists them).
-  static constexpr int kVectorSize = 21;
+  static constexpr int kVectorSize = 24;
 
   FixHybridCoupling(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
   ~FixHybridCoupling() override;
@@ -95,7 +96,18 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   void mpm_grid_to_particles_and_advect();
 
   // ---- conversions (pre_exchange of a forced re-neighbour step)
+  struct Template {  // a grain kind of the deck's particle distribution, for enrichment
+    int type;
+    double radius, density, cumulative;  // cumulative number fraction
+  };
+  void read_distribution();
+  void schedule_next_conversion();
+  void stash_contact_stress();
   void convert_by_labels();
+  int create_element(int type, const double *x, double radius, double density, double mass, const double *v,
+                     int mask);
+  bool clear_of_walls(const double *x, double r) const;
+  const Template &draw_template();
   void refresh_zone_output();
   void finish_atom_count_change();
   void reset_state(int i);
@@ -115,6 +127,14 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::vector<int> twin_of_, base_of_;  // by type (1-based); 0 = none
   std::vector<Pin> pins_;
   bool convert_at_start_ = true;
+  int every_ = 0;             // conversion period [steps]; 0: only at the start
+  std::string distribution_id_;
+  double overlap_ = 0.01;     // largest overlap of a new grain, as a fraction of its diameter
+  int attempts_ = 30;         // dart throws per new grain
+  int seed_ = 0;
+  std::vector<Template> templates_;
+  std::unique_ptr<LAMMPS_NS::RanPark> random_;
+  std::vector<int> grain_mask_;  // group bits of each DEM type's grains, for new grains
   bool origin_given_ = false;
   double point_radius_ = 0.0;
 
@@ -128,8 +148,11 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   LAMMPS_NS::Compute *stress_ = nullptr;
   std::string stress_id_;
   bool conversion_pending_ = false;
+  LAMMPS_NS::bigint next_conversion_ = -1;
   long conversions_total_ = 0;
-  double last_conversion_[2] = {0, 0};  // grains removed, points created (this rank, last conversion)
+  // last conversion, all ranks: grains homogenized, points created, grains created, points removed,
+  // hybrid grains restored
+  double last_conversion_[5] = {0, 0, 0, 0, 0};
   std::size_t coupled_last_ = 0, shared_nodes_last_ = 0;
   double coupling_seconds_ = 0.0, mpm_seconds_ = 0.0;
   double vector_cache_[kVectorSize] = {0};

@@ -71,3 +71,56 @@ def test_conversion_matches_two_ranks(workdir, np):
         assert other[1][k] == ref[1][k]
     assert other[1]["hyb[6]"] == pytest.approx(ref[1]["hyb[6]"], rel=1e-12)
     assert other[-1]["hyb[8]"] == pytest.approx(ref[-1]["hyb[8]"], rel=1e-10)
+
+
+def flow(workdir, np, nsteps, extra=""):
+    """The mixture drifts at 0.5 m/s in z through fixed zones; conversions every 100 steps both ways."""
+    deck = workdir / "in.flow"
+    deck.write_text(f"include {DECKS / 'hybrid_periodic.in'}\n{extra}")
+    res = run(HYBRID, ["-in", str(deck), "-var", "spread", RANDOM if not extra else RIGID, "-var", "vz0", "0.5",
+                       "-var", "every", "100", "-var", "nsteps", str(nsteps), "-log", "none"], np, workdir)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    return [r for r in thermo_table(out) if "hyb[8]" in r]
+
+
+@pytest.mark.parametrize("np", [2, 4])
+def test_flow_through_zones_conserves_mass_and_momentum(workdir, np):
+    rows = flow(workdir, np, 3000)
+    m0 = rows[0]["hyb[7]"]
+    scale = m0 * 0.5
+    for r in rows:
+        assert abs(r["hyb[7]"] - m0) < 1e-10 * m0, r["Step"]
+        for k in ("hyb[8]", "hyb[9]", "hyb[10]"):
+            assert abs(r[k] - rows[0][k]) < 1e-10 * scale, (r["Step"], k, r[k], rows[0][k])
+    later = rows[2:]  # after the start conversion's report
+    assert sum(r["hyb[22]"] for r in later) > 50   # grains made from points (enrichment)
+    assert sum(r["hyb[23]"] for r in later) > 200  # points removed by it
+    assert sum(r["hyb[12]"] for r in later) > 50   # points made from grains during the run
+
+
+@pytest.mark.parametrize("np", [1, 4])
+def test_new_grains_overlap_at_most_one_percent(workdir, np):
+    """Conversions at 2402 (and every 100 steps before): frames 2401 and 2402 show the new grains."""
+    flow(workdir, np, 2400, "dump nd all custom 1 new.dump id type x y z radius\ndump_modify nd sort id\nrun 2\n")
+    import numpy as np_
+    frames = {}
+    for chunk in (workdir / "new.dump").read_text().split("ITEM: TIMESTEP")[1:]:
+        lines = chunk.strip().splitlines()
+        start = next(k for k, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
+        frames[int(lines[0])] = np_.array([[float(v) for v in line.split()] for line in lines[start + 1:]])
+    before, after = frames[2401], frames[2402]
+    assert len(np_.unique(after[:, 0])) == len(after)  # tags stay unique across ranks
+    old = set(before[before[:, 1] != 3, 0])
+    grains = after[after[:, 1] != 3]
+    new = grains[[tag not in old for tag in grains[:, 0]]]
+    assert len(new) >= 10
+    box = 0.04
+    worst = 0.0
+    for g in new:
+        d = grains[:, 2:5] - g[2:5]
+        d -= box * np_.round(d / box)
+        dist = np_.sqrt((d ** 2).sum(axis=1))
+        others = grains[:, 0] != g[0]
+        worst = max(worst, ((grains[others, 5] + g[5] - dist[others]) / (2 * g[5])).max())
+    assert worst <= 0.01, worst
