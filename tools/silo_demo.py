@@ -1,8 +1,10 @@
 #!/usr/bin/python3
-"""The README's main job: the silo of input_scripts/silo/ discharged on 2 MPI ranks.
+"""The README's main job: the silo of input_scripts/silo/ discharged on 2 MPI ranks, as plain DEM and
+as a hybrid DEM-MPM run.
 
-Plain DEM runs on Debian's stock `liggghts` (the reference every hybrid result is judged against).
-Prints the steady discharge rate, the Beverloo estimate and the wall time; writes
+Plain DEM runs on Debian's stock `liggghts` (the reference every hybrid result is judged against); the
+hybrid runs the same deck with -var hybrid 1 on liggghts-hybrid (pinned zones: input_scripts/silo/
+silo_hybrid.in). Prints both steady discharge rates, the Beverloo estimate and both wall times; writes
 results/silo_summary.json and results/silo_mass.png.
 """
 from __future__ import annotations
@@ -29,6 +31,7 @@ def main() -> int:
     ap.add_argument("--results", type=Path, default=REPO / "results", help="output directory")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="override a deck variable (e.g. --var D0 0.018); repeatable")
+    ap.add_argument("--dem-only", action="store_true", help="skip the hybrid run")
     args = ap.parse_args()
 
     out = args.results
@@ -46,11 +49,28 @@ def main() -> int:
           f"DEM/Beverloo = {dem.rate_kg_s / dem.beverloo_kg_s:.3f}")
     print(f"  DEM wall time          {dem.wall_s:.1f} s total, {dem.wall_discharge_s:.1f} s of it discharging")
 
+    hyb = None
+    if not args.dem_only:
+        exe = "liggghts-hybrid"
+        print(f"silo demo: hybrid DEM-MPM on liggghts-hybrid, np {args.np} (runs in {out / 'hybrid'}) ...",
+              flush=True)
+        hyb, _ = run_silo("hybrid", out / "hybrid", exe=exe, np_=args.np, variables={**variables, "hybrid": 1})
+        err = hyb.rate_kg_s / dem.rate_kg_s - 1.0
+        print(f"  hybrid discharge rate  {hyb.rate_kg_s:.4f} +- {hyb.rate_err_kg_s:.4f} kg/s "
+              f"(t = {hyb.window_s[0]:.2f}-{hyb.window_s[1]:.2f} s); hybrid/DEM - 1 = {100 * err:+.1f} %")
+        print(f"  hybrid wall time       {hyb.wall_s:.1f} s total, {hyb.wall_discharge_s:.1f} s of it discharging; "
+              f"DEM/hybrid discharge wall time = {dem.wall_discharge_s / hyb.wall_discharge_s:.2f}")
+        print(f"  hybrid mass balance    filled - left - discharged = {hyb.mass_lost_kg:.2e} kg")
+
     summary = {
         "dem_rate_kg_s": dem.rate_kg_s,
         "dem_rate_err_kg_s": dem.rate_err_kg_s,
         "dem_wall_s": dem.wall_s,
         "dem_wall_discharge_s": dem.wall_discharge_s,
+        "hybrid_rate_kg_s": hyb.rate_kg_s if hyb else None,
+        "hybrid_rate_err_kg_s": hyb.rate_err_kg_s if hyb else None,
+        "hybrid_wall_s": hyb.wall_s if hyb else None,
+        "hybrid_wall_discharge_s": hyb.wall_discharge_s if hyb else None,
         "beverloo_rate_kg_s": dem.beverloo_kg_s,
         "beverloo": {"C": BEVERLOO_C, "k": BEVERLOO_K, "rho_b_kg_m3": dem.rho_b},
         "natoms": dem.natoms,
@@ -58,12 +78,16 @@ def main() -> int:
         "d_m": dem.dmean,
         "np": args.np,
         "dem": dem.as_dict(),
+        "hybrid": hyb.as_dict() if hyb else None,
     }
     (out / "silo_summary.json").write_text(json.dumps(summary, indent=2) + "\n")
 
     t, m = read_massflow(out / "dem" / "massflow.txt")
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(t, m, label=f"DEM (stock liggghts, np {args.np})")
+    if hyb:
+        th, mh = read_massflow(out / "hybrid" / "massflow.txt")
+        ax.plot(th, mh, label=f"hybrid (liggghts-hybrid, np {args.np})")
     t0, t1 = dem.window_s
     m_mid = m[(t >= t0) & (t <= t1)]
     ax.plot([t0, t1], [m_mid[0], m_mid[0] + dem.rate_kg_s * (t1 - t0)], "k--",

@@ -285,11 +285,13 @@ void FixHybridCoupling::check_host_configuration() {
         deck_error(lmp, who(), std::string("fix ") + fix->id +
                                    " (wall/gran primitive) acts on group all, so material points would touch "
                                    "it; put it on the group of the grains");
+      // A mesh wall's contacts follow its mesh/surface fix's group (the LIGGGHTS mesh-group bug).
+      for (int m = 0; wall->is_mesh_wall() && m < wall->n_meshes(); ++m)
+        if (wall->mesh_list()[m]->groupbit == 1)
+          deck_error(lmp, who(), std::string("fix ") + wall->mesh_list()[m]->id + " (mesh/surface of wall fix " +
+                                     fix->id + ") is on group all, so material points would touch the mesh; "
+                                     "define it on the group of the grains");
     }
-    if (std::strncmp(fix->style, "mesh/surface", 12) == 0 && fix->groupbit == 1)
-      deck_error(lmp, who(), std::string("fix ") + fix->id +
-                                 " (mesh/surface) is on group all, so material points would touch the mesh; "
-                                 "define it on the group of the grains");
   }
   // Exact third law between weights: a twin's Young's modulus is the hybrid weight times its base's,
   // with the same Poisson's ratio and the same per-pair coefficients (method.md section 2).
@@ -732,6 +734,7 @@ void FixHybridCoupling::convert_by_labels() {
   std::unordered_map<CellKey, CellBin, CellHash> bins;
   std::unordered_map<CellKey, std::vector<int>, CellHash> points_in_cell;
   std::unordered_map<CellKey, EnrichmentPool, CellHash> pools;
+  std::unordered_map<CellKey, double, CellHash> hybrid_twin_mass;  // hybrid cells with points: twins' mass
   double homogenized = 0, points_created = 0, grains_created = 0, points_removed = 0, twins_restored = 0;
 
   for (int i = 0; i < nlocal0; ++i) {
@@ -749,6 +752,7 @@ void FixHybridCoupling::convert_by_labels() {
       } else {
         points_in_cell[key].push_back(i);
         state_[i][kShare] = label == kContinuum ? 1.0 : 1.0 - w;
+        if (label == kHybrid) hybrid_twin_mass.emplace(key, 0.0);
       }
       continue;
     }
@@ -756,6 +760,7 @@ void FixHybridCoupling::convert_by_labels() {
       if (base_of_[t]) pools[key].twins.push_back(i);
       continue;
     }
+    if (label == kHybrid) hybrid_twin_mass[key] += base_of_[t] ? atom->rmass[i] : w * full_grain_mass(i);
     if (label == kHybrid && base_of_[t]) continue;  // already hybrid
     const double full = full_grain_mass(i);
     const double current = atom->rmass[i];
@@ -786,7 +791,7 @@ void FixHybridCoupling::convert_by_labels() {
   for (int i = 0; i < nall; ++i)
     if (atom->type[i] != point_type_) rmax = std::max(rmax, atom->radius[i]);
   GrainHash hash(2.0 * std::max(rmax, 1e-300));
-  if (enrich)
+  if (!templates_.empty())
     for (int i = 0; i < nall; ++i)
       if (atom->type[i] != point_type_ && (i >= nlocal0 || !remove[i])) hash.add(atom->x[i], atom->radius[i]);
   // New grains stay 2 rmax inside faces shared with another rank (or with a periodic image), so that
@@ -868,6 +873,55 @@ void FixHybridCoupling::convert_by_labels() {
       deck_error_one(lmp, who(), "material points entered a discrete cell, and no keyword 'distribution' says "
                                  "which grains to make of them");
   }
+  // Dart throwing inside cell c for a grain of template tp; the grain is added to the overlap hash.
+  auto place_grain = [&](const CellKey &c, const Template &tp, double *x) {
+    for (int attempt = 0; attempt < attempts_; ++attempt) {
+      const long ci[3] = {c.i, c.j, c.k};
+      for (int d = 0; d < 3; ++d) x[d] = origin[d] + (ci[d] + random_->uniform()) * h;
+      bool ok = true;
+      for (int d = 0; d < 3 && ok; ++d) ok = x[d] >= lo[d] && x[d] < hi[d];
+      if (ok && clear_of_walls(x, tp.radius) && hash.clear_of(x, tp.radius, 2.0 * overlap_ * tp.radius)) {
+        hash.add(x, tp.radius);
+        return true;
+      }
+    }
+    return false;
+  };
+  auto grain_mass = [](const Template &tp) { return tp.density * 4.0 / 3.0 * M_PI * tp.radius * tp.radius * tp.radius; };
+
+  // Hybrid cells into which continuum material has flowed hold more point mass than (1 - w)/w times their
+  // twins' mass: the excess becomes new twins (full mass m, rmass w m, taking w m from the points).
+  if (!templates_.empty())
+    for (const auto &kv : hybrid_twin_mass) {
+      const CellKey &c = kv.first;
+      std::vector<int> &pts = points_in_cell[c];
+      double Mp = 0.0, P[3] = {0, 0, 0};
+      for (int i : pts) {
+        Mp += atom->rmass[i];
+        for (int d = 0; d < 3; ++d) P[d] += atom->rmass[i] * atom->v[i][d];
+      }
+      if (Mp <= 0.0) continue;
+      const double vpool[3] = {P[0] / Mp, P[1] / Mp, P[2] / Mp};
+      double excess = Mp - (1.0 - w) / w * kv.second, taken = 0.0;
+      while (true) {
+        const Template &tp = draw_template();
+        const double mg = grain_mass(tp);
+        if (mg > excess || w * mg > Mp - taken) break;
+        double x[3];
+        if (!place_grain(c, tp, x)) break;
+        create_element(twin_of_[tp.type], x, tp.radius, tp.density, w * mg, vpool, grain_mask_[tp.type]);
+        taken += w * mg;
+        excess -= mg;
+        ++grains_created;
+      }
+      // Each point gives the same fraction of its mass (and so of its momentum) at unchanged density.
+      if (taken > 0.0)
+        for (int i : pts) {
+          state_[i][kVol0] *= (Mp - taken) / Mp;
+          atom->rmass[i] *= (Mp - taken) / Mp;
+        }
+    }
+
   if (enrich) {
     for (auto &kv : pools) {
       EnrichmentPool &pool = kv.second;
@@ -889,22 +943,11 @@ void FixHybridCoupling::convert_by_labels() {
       }
       while (M > 0.0) {
         const Template &tp = draw_template();
-        const double mg = tp.density * 4.0 / 3.0 * M_PI * tp.radius * tp.radius * tp.radius;
+        const double mg = grain_mass(tp);
         if (mg > M) break;
         double x[3];
-        bool found = false;
-        for (int attempt = 0; attempt < attempts_ && !found; ++attempt) {
-          for (int d = 0; d < 3; ++d) {
-            const long ci = d == 0 ? c.i : (d == 1 ? c.j : c.k);
-            x[d] = origin[d] + (ci + random_->uniform()) * h;
-          }
-          found = true;
-          for (int d = 0; d < 3 && found; ++d) found = x[d] >= lo[d] && x[d] < hi[d];
-          found = found && clear_of_walls(x, tp.radius) && hash.clear_of(x, tp.radius, 2.0 * overlap_ * tp.radius);
-        }
-        if (!found) break;
+        if (!place_grain(c, tp, x)) break;
         create_element(tp.type, x, tp.radius, tp.density, mg, vpool, grain_mask_[tp.type]);
-        hash.add(x, tp.radius);
         for (int d = 0; d < 3; ++d) P[d] -= mg * vpool[d];
         M -= mg;
         ++grains_created;

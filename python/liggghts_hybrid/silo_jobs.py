@@ -37,7 +37,8 @@ class SiloResult:
     wall_discharge_s: float
     peak_rss_mb: float
     discharged_kg: float
-    lost: int
+    lost: int                  # grains unaccounted for (plain DEM; a hybrid run's atoms include points)
+    mass_lost_kg: float        # filled - left - discharged (grains counted in the last steps, not yet deleted, give < 0)
     workdir: str
 
     def as_dict(self) -> dict:
@@ -67,5 +68,6 @@ def run_silo(label: str, workdir: Path, exe: str = "liggghts", np_: int = 2,
                      beverloo_kg_s=beverloo_rate(D0, d, rho_b, BEVERLOO_C, BEVERLOO_K),
                      wall_s=run.wall_s, wall_discharge_s=s.get("wall_discharge", math.nan),
                      peak_rss_mb=run.peak_rss_mb, discharged_kg=s["discharged_mass"], lost=int(s["lost"]),
+                     mass_lost_kg=s.get("mass_lost", math.nan),
                      workdir=str(workdir))
     return res, run

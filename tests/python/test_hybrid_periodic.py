@@ -99,28 +99,42 @@ def test_flow_through_zones_conserves_mass_and_momentum(workdir, np):
     assert sum(r["hyb[12]"] for r in later) > 50   # points made from grains during the run
 
 
+# Conversions come at steps 2, 102, 202, ...: frames k01 (before) and k02 (after) of five of them.
+FRAMES = """run 100 post no
+variable k loop 5
+label frame
+dump nd all custom 1 new.${k}.dump id type x y z radius
+dump_modify nd sort id
+run 1 post no
+undump nd
+run 99 post no
+next k
+jump SELF frame
+"""
+
+
 @pytest.mark.parametrize("np", [1, 4])
 def test_new_grains_overlap_at_most_one_percent(workdir, np):
-    """Conversions at 2402 (and every 100 steps before): frames 2401 and 2402 show the new grains."""
-    flow(workdir, np, 2400, "dump nd all custom 1 new.dump id type x y z radius\ndump_modify nd sort id\nrun 2\n")
     import numpy as np_
-    frames = {}
-    for chunk in (workdir / "new.dump").read_text().split("ITEM: TIMESTEP")[1:]:
-        lines = chunk.strip().splitlines()
-        start = next(k for k, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
-        frames[int(lines[0])] = np_.array([[float(v) for v in line.split()] for line in lines[start + 1:]])
-    before, after = frames[2401], frames[2402]
-    assert len(np_.unique(after[:, 0])) == len(after)  # tags stay unique across ranks
-    old = set(before[before[:, 1] != 3, 0])
-    grains = after[after[:, 1] != 3]
-    new = grains[[tag not in old for tag in grains[:, 0]]]
-    assert len(new) >= 10
-    box = 0.04
-    worst = 0.0
-    for g in new:
-        d = grains[:, 2:5] - g[2:5]
-        d -= box * np_.round(d / box)
-        dist = np_.sqrt((d ** 2).sum(axis=1))
-        others = grains[:, 0] != g[0]
-        worst = max(worst, ((grains[others, 5] + g[5] - dist[others]) / (2 * g[5])).max())
+    flow(workdir, np, 1900, FRAMES)
+    box, worst, made = 0.04, 0.0, 0
+    for k in range(1, 6):
+        frames = {}
+        for chunk in (workdir / f"new.{k}.dump").read_text().split("ITEM: TIMESTEP")[1:]:
+            lines = chunk.strip().splitlines()
+            start = next(n for n, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
+            frames[int(lines[0])] = np_.array([[float(v) for v in line.split()] for line in lines[start + 1:]])
+        before, after = (frames[s] for s in sorted(frames))
+        assert len(np_.unique(after[:, 0])) == len(after)  # tags stay unique across ranks
+        old = set(before[before[:, 1] != 3, 0])
+        grains = after[after[:, 1] != 3]
+        new = grains[[tag not in old for tag in grains[:, 0]]]
+        made += len(new)
+        for g in new:
+            d = grains[:, 2:5] - g[2:5]
+            d -= box * np_.round(d / box)
+            dist = np_.sqrt((d ** 2).sum(axis=1))
+            others = grains[:, 0] != g[0]
+            worst = max(worst, ((grains[others, 5] + g[5] - dist[others]) / (2 * g[5])).max())
+    assert made >= 20, made
     assert worst <= 0.01, worst
