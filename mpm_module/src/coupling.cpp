@@ -20,20 +20,35 @@ void Coupling::set_decomposition(const Decomposition &dec) {
   exchange_.set_decomposition(dec);
 }
 
+namespace {
+// A grain's stencil weights along each axis (no gradients: the coupling moves momentum only).
+template <class K>
+struct AxisWeights {
+  int base[3];
+  std::array<double, K::width> w[3];
+  AxisWeights(const double x[3], const double origin[3], double inv_h) {
+    std::array<double, K::width> dw;
+    for (int d = 0; d < 3; ++d) base[d] = K::stencil((x[d] - origin[d]) * inv_h, w[d], dw);
+  }
+};
+}  // namespace
+
 template <class K>
 CouplingSummary Coupling::scatter(const SparseGrid &mpm, const GrainViews &g, const unsigned char *candidate,
                                   unsigned char *coupled) {
   CouplingSummary s;
+  const double inv_h = 1.0 / h_;
+  constexpr int W = K::width;
   for (std::size_t n = 0; n < g.count; ++n) {
     coupled[n] = 0;
     if (!candidate[n]) continue;
-    const Stencil3<K> st(g.x[n], origin_, h_);
+    const AxisWeights<K> st(g.x[n], origin_, inv_h);
     bool covered = true;
-    for (int a = 0; a < K::width && covered; ++a)
-      for (int b = 0; b < K::width && covered; ++b)
-        for (int c = 0; c < K::width && covered; ++c) {
+    for (int a = 0; a < W && covered; ++a)
+      for (int b = 0; b < W && covered; ++b)
+        for (int c = 0; c < W && covered; ++c) {
           const int i = st.base[0] + a, j = st.base[1] + b, k = st.base[2] + c;
-          const GridNode *node = mpm.in_box(i, j, k) ? mpm.find(i, j, k) : nullptr;
+          const GridNode *node = mpm.find(i, j, k);
           covered = node && node->mass > 0.0;
         }
     if (!covered) continue;
@@ -41,15 +56,18 @@ CouplingSummary Coupling::scatter(const SparseGrid &mpm, const GrainViews &g, co
     ++s.coupled_grains;
     const double m = *g.mass[n];
     const double *v = g.v[n];
-    int e = 0;
-    for (int a = 0; a < K::width; ++a)
-      for (int b = 0; b < K::width; ++b)
-        for (int c = 0; c < K::width; ++c, ++e) {
+    for (int a = 0; a < W; ++a)
+      for (int b = 0; b < W; ++b) {
+        const double mab = m * st.w[0][a] * st.w[1][b];
+        for (int c = 0; c < W; ++c) {
           GridNode &node = grid_.touch(st.base[0] + a, st.base[1] + b, st.base[2] + c);
-          const double wm = st.weight[e] * m;
+          const double wm = mab * st.w[2][c];
           node.mass += wm;
-          for (int d = 0; d < 3; ++d) node.momentum[d] += wm * v[d];
+          node.momentum[0] += wm * v[0];
+          node.momentum[1] += wm * v[1];
+          node.momentum[2] += wm * v[2];
         }
+      }
   }
   return s;
 }
@@ -89,17 +107,21 @@ void Coupling::adopt_velocity(const SparseGrid &mpm) {
 
 template <class K>
 void Coupling::gather(GrainViews &g, const unsigned char *coupled, double position_factor) const {
+  const double inv_h = 1.0 / h_;
+  constexpr int W = K::width;
   for (std::size_t n = 0; n < g.count; ++n) {
     if (!coupled[n]) continue;
-    const Stencil3<K> st(g.x[n], origin_, h_);
+    const AxisWeights<K> st(g.x[n], origin_, inv_h);
     double dv[3] = {0, 0, 0};
-    int e = 0;
-    for (int a = 0; a < K::width; ++a)
-      for (int b = 0; b < K::width; ++b)
-        for (int c = 0; c < K::width; ++c, ++e) {
+    for (int a = 0; a < W; ++a)
+      for (int b = 0; b < W; ++b) {
+        const double wab = st.w[0][a] * st.w[1][b];
+        for (int c = 0; c < W; ++c) {
           const GridNode &node = grid_.at(st.base[0] + a, st.base[1] + b, st.base[2] + c);
-          for (int d = 0; d < 3; ++d) dv[d] += st.weight[e] * (node.velocity[d] - node.velocity_old[d]);
+          const double wt = wab * st.w[2][c];
+          for (int d = 0; d < 3; ++d) dv[d] += wt * (node.velocity[d] - node.velocity_old[d]);
         }
+      }
     double *v = g.v[n];
     double *x = g.x[n];
     for (int d = 0; d < 3; ++d) {

@@ -53,15 +53,6 @@ int32_t SparseGrid::activate(std::size_t b) {
   return id;
 }
 
-const GridNode *SparseGrid::find(int i, int j, int k) const {
-  if (!in_box(i, j, k)) return nullptr;
-  std::size_t b;
-  unsigned offset;
-  locate(i, j, k, b, offset);
-  const int32_t id = table_[b];
-  return id < 0 ? nullptr : &blocks_[id][offset];
-}
-
 void SparseGrid::clear() {
   for (std::size_t a = 0; a < active_.size(); ++a) {
     table_[active_[a]] = -1;

@@ -11,10 +11,10 @@ DECK_DIR = SOURCE / "input_scripts" / "silo"
 TINY = {"Ds": 0.03, "Hfill": 0.03, "D0": 0.012, "tsettlemax": 0.1, "tdischarge": 0.1}
 
 
-def run_tiny(exe, ranks, workdir):
+def run_tiny(exe, ranks, workdir, extra=None):
     args = ["-in", str(DECK_DIR / "silo.in"), "-log", str(workdir / "log.liggghts"), "-screen", "/dev/null",
             "-var", "deckdir", str(DECK_DIR), "-var", "outdir", str(workdir)]
-    for k, v in TINY.items():
+    for k, v in {**TINY, **(extra or {})}.items():
         args += ["-var", k, str(v)]
     res = run(exe, args, ranks, workdir, timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
@@ -48,6 +48,25 @@ def test_tiny_silo_thermo_identical_to_stock(tmp_path):
         rows[name] = [r.rsplit(None, 1)[0] for r in thermo_rows(run_tiny(exe, 2, wd))]
     assert len(rows["stock"]) > 20
     assert rows["hybrid"] == rows["stock"]
+
+
+# The hybrid variant of the tiny silo: cells of 2 d, so that it has a continuum core and a hybrid shell.
+TINY_HYBRID = {"hybrid": 1, "cell": 0.006, "zdisc": 0.006, "every": 200, "trelax": 0.005}
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_tiny_hybrid_silo_discharges_and_conserves_mass(tmp_path, ranks):
+    log = run_tiny(HYBRID, ranks, tmp_path, TINY_HYBRID)
+    s = parse_summary(log, "SILO_SUMMARY")
+    h = parse_summary(log, "SILO_HYBRID_SUMMARY")
+    assert h["points"] > 50 and h["hybrid_grains"] > 50  # the core is continuum, the shell hybrid
+    # the start conversion, then one every 200 steps through the relaxation and the 5700-step discharge
+    assert log.count("fix hyb hybrid/coupling: step") >= 25
+    assert s["discharged_mass"] > 0
+    # Mass: filled = left + discharged, up to the grains counted in the last steps and not yet deleted
+    # (massflow/mesh deletes at the next re-neighbouring): at most two of the largest grains.
+    largest = 2500 * 4 / 3 * np.pi * (0.55 * 0.003) ** 3
+    assert -2 * largest <= s["mass_lost"] <= 1e-12 * s["mass_filled"]
 
 
 def np_load(path):

@@ -67,8 +67,15 @@ class SparseGrid {
     locate(i, j, k, b, offset);
     return blocks_[table_[b]][offset];
   }
-  /// Node at global index if its block exists, else nullptr.
-  const GridNode *find(int i, int j, int k) const;
+  /// Node at global index if it is in the box and its block exists, else nullptr.
+  const GridNode *find(int i, int j, int k) const {
+    if (!in_box(i, j, k)) return nullptr;
+    std::size_t b;
+    unsigned offset;
+    locate(i, j, k, b, offset);
+    const int32_t id = table_[b];
+    return id < 0 ? nullptr : &blocks_[id][offset];
+  }
 
   /// Zeroes every active block and forgets them (keeps their memory for reuse).
   void clear();
