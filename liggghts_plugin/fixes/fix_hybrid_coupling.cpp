@@ -414,9 +414,28 @@ void FixHybridCoupling::build_walls() {
     if (!wall->is_mesh_wall()) {
       PrimitiveWall *pw = wall->primitiveWall();
       if (pw->axis() >= 0) {
-        deck_error(lmp, who(), "fix " + wid +
-                                   " is a cylinder primitive; only plane primitives and meshes bound the continuum "
-                                   "in this version (use a mesh/surface cylinder)");
+        // A cylinder along axis a (its parameters are private): from a probe p far outside, the radial
+        // distance rho and the gap g to the surface give R = rho - g, and the gap vector d (from p
+        // towards the surface) reaches the axis when scaled by rho / g.
+        const int a = pw->axis();
+        double p[3], d[3] = {0, 0, 0}, dv[3];
+        for (int k = 0; k < 3; ++k) p[k] = domain->boxhi[k] + 10.0 * (domain->boxhi[k] - domain->boxlo[k]) + 1.0;
+        p[a] = 0.5 * (domain->boxlo[a] + domain->boxhi[a]);
+        const double rho = pw->calcRadialDistance(p, dv);
+        const double g = pw->resolveContact(p, 0.0, d);
+        if (!(g > 0.0) || !(rho > g))
+          deck_error(lmp, who(), "fix " + wid + ": cannot read the cylinder of this wall/gran primitive");
+        const double R = rho - g;
+        double c[3];
+        for (int k = 0; k < 3; ++k) c[k] = p[k] + d[k] * rho / g;
+        const int u = (a + 1) % 3, v = (a + 2) % 3;
+        const double centre[2] = {c[std::min(u, v)], c[std::max(u, v)]};
+        const double s = side_with_grains([&](const double *x) {
+          const double du = x[u] - c[u], dvv = x[v] - c[v];
+          return R - std::sqrt(du * du + dvv * dvv);
+        });
+        make_wall(std::make_shared<mpm::AxisCylinder>(a, centre, R, s > 0), wall->atom_type_wall());
+        continue;
       }
       // A plane x_a = pos: resolveContact(p) returns pos - p[a] along a, zero elsewhere.
       double p0[3] = {0, 0, 0}, p1[3] = {1, 1, 1}, d0[3] = {0, 0, 0}, d1[3] = {0, 0, 0};
@@ -827,8 +846,9 @@ void FixHybridCoupling::convert_by_labels() {
       }
       continue;
     }
-    // New points: ppc^3 at sub-cell centres, those inside this rank's subdomain when there are any (a cell
-    // cut by a subdomain face gets points from both ranks, each with its own grains' mass).
+    // New points: ppc^3 at sub-cell centres in front of the walls, those inside this rank's subdomain when
+    // there are any (a cell cut by a subdomain face gets points from both ranks, each with its own grains'
+    // mass).
     std::vector<std::array<double, 3>> sites, inside;
     for (int a = 0; a < ppc_; ++a)
       for (int bb = 0; bb < ppc_; ++bb)
@@ -836,11 +856,15 @@ void FixHybridCoupling::convert_by_labels() {
           const std::array<double, 3> x = {origin[0] + (c.i + (a + 0.5) / ppc_) * h,
                                             origin[1] + (c.j + (bb + 0.5) / ppc_) * h,
                                             origin[2] + (c.k + (cc + 0.5) / ppc_) * h};
+          // a cell cut by a wall gets points on the material's side only
+          if (!clear_of_walls(x.data(), 0.0)) continue;
           sites.push_back(x);
           bool mine = true;
           for (int d = 0; d < 3; ++d) mine = mine && x[d] >= domain->sublo[d] && x[d] < domain->subhi[d];
           if (mine) inside.push_back(x);
         }
+    if (sites.empty())  // every sub-cell centre is behind a wall: the grains' mass still needs a home
+      sites.push_back({origin[0] + (c.i + 0.5) * h, origin[1] + (c.j + 0.5) * h, origin[2] + (c.k + 0.5) * h});
     const auto &use = inside.empty() ? sites : inside;
     const double m = b.mass / use.size();
     // Cauchy stress of the material the grains leave behind, over the volume it fills as continuum.

@@ -21,6 +21,33 @@ double HalfSpace::distance(const Vector3d &x, Vector3d &normal) const {
   return (x - point_).dot(normal_);
 }
 
+AxisCylinder::AxisCylinder(int axis, const double centre[2], double radius, bool material_inside)
+    : axis_(axis), u_((axis + 1) % 3), v_((axis + 2) % 3), radius_(radius), inside_(material_inside) {
+  if (axis < 0 || axis > 2) throw ParameterError("cylinder axis", axis, "{0, 1, 2}");
+  if (!(radius > 0)) throw ParameterError("cylinder radius", radius, "(0, inf)");
+  // centre is given in increasing coordinate order; u_, v_ follow the axis cyclically
+  const int lo = std::min(u_, v_);
+  cu_ = u_ == lo ? centre[0] : centre[1];
+  cv_ = v_ == lo ? centre[0] : centre[1];
+}
+
+double AxisCylinder::distance(const Vector3d &x, Vector3d &normal) const {
+  const double du = x[u_] - cu_, dv = x[v_] - cv_;
+  const double rho = std::sqrt(du * du + dv * dv);
+  normal.setZero();
+  if (rho > 0.0) {
+    normal[u_] = du / rho;
+    normal[v_] = dv / rho;
+  } else {
+    normal[u_] = 1.0;  // on the axis: any radial direction
+  }
+  if (inside_) {
+    normal = -normal;
+    return radius_ - rho;
+  }
+  return rho - radius_;
+}
+
 Vector3d Wall::constrain(const Vector3d &v, const Vector3d &n) const {
   const Vector3d rel = v - velocity;
   if (contact == WallContact::Sticky) return velocity;

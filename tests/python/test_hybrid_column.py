@@ -12,9 +12,9 @@ G = 9.81
 GRAIN_D = 0.004
 
 
-def column(workdir, mode, np):
+def column(workdir, mode, np, extra=()):
     res = run(HYBRID, ["-in", str(DECKS / "hybrid_column.in"), "-var", "decks", str(DECKS), "-var", "mode", mode,
-                       "-var", "thermoevery", "500", "-log", "log.column"], np, workdir)
+                       "-var", "thermoevery", "500", "-log", "log.column", *extra], np, workdir)
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
     m = re.search(r"^COLUMN_SUMMARY (.*)$", out, re.M)
@@ -62,3 +62,15 @@ def test_hybrid_column_matches_two_ranks(workdir, np):
     # count depends on the decomposition (512 on 2 ranks, 600 on 4); the continuum's mass does not.
     assert other["point_mass"] == pytest.approx(ref["point_mass"], rel=0.02)
     assert other["twins"] == pytest.approx(ref["twins"], rel=0.02)
+
+
+@pytest.mark.parametrize("mode", ["hybrid", "mpm"])
+def test_cylinder_primitive_bounds_the_continuum(workdir, mode):
+    """A frictionless zcylinder wall/gran primitive read as an MPM wall: no mass leaves the 0.021 m box,
+    and the floor carries the whole weight (1 %) - a misplaced or rough cylinder would carry some."""
+    s, table = column(workdir, mode, 2, ["-var", "sides", "1", "-var", "ngrains", "1150"])
+    weight = s["mass"] * G
+    assert abs(-(s["grain_floor"] + s["mpm_floor"]) - weight) < 0.01 * weight
+    masses = [r["mtot"] for r in table if "mtot" in r]
+    assert max(masses) - min(masses) < 1e-10 * masses[0]
+    assert s["points"] > 100

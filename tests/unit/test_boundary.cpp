@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mpm/boundary.h"
+#include "mpm/errors.h"
 #include "mpm/seeding.h"
 #include "mpm/solver.h"
 #include "unit_fixtures.h"
@@ -54,6 +55,26 @@ std::vector<double> cube_soup() {
   for (const auto &tri : f)
     for (int k = 0; k < 3; ++k) t.insert(t.end(), v[tri[k]], v[tri[k]] + 3);
   return t;
+}
+
+// A silo-like cylinder (material inside) and an obstacle (material outside): distances and normals
+// into the material, along z and along y (whose centre is given as (x, z)), to round-off.
+TEST(AxisCylinder, SignedDistanceAndNormalPointIntoTheMaterial) {
+  const double cz[2] = {0.1, -0.2};  // (x, y) of a z-axis cylinder
+  const mpm::AxisCylinder silo(2, cz, 0.5, true);
+  Eigen::Vector3d n;
+  EXPECT_NEAR(silo.distance(Eigen::Vector3d(0.1 + 0.3, -0.2, 7.0), n), 0.2, 1e-15);
+  EXPECT_LT((n - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-15);
+  EXPECT_NEAR(silo.distance(Eigen::Vector3d(0.1, -0.2 - 0.6, 0.0), n), -0.1, 1e-15);
+  EXPECT_LT((n - Eigen::Vector3d(0, 1, 0)).norm(), 1e-15);
+  const double cy[2] = {1.0, 2.0};  // (x, z) of a y-axis cylinder
+  const mpm::AxisCylinder post(1, cy, 0.25, false);
+  EXPECT_NEAR(post.distance(Eigen::Vector3d(1.0, 5.0, 2.0 + 0.75), n), 0.5, 1e-15);
+  EXPECT_LT((n - Eigen::Vector3d(0, 0, 1)).norm(), 1e-15);
+  EXPECT_NEAR(post.distance(Eigen::Vector3d(1.1, -3.0, 2.0), n), -0.15, 1e-15);
+  EXPECT_LT((n - Eigen::Vector3d(1, 0, 0)).norm(), 1e-15);
+  EXPECT_THROW(mpm::AxisCylinder(3, cy, 1.0, true), mpm::ParameterError);
+  EXPECT_THROW(mpm::AxisCylinder(0, cy, 0.0, true), mpm::ParameterError);
 }
 
 TEST(TriangleSoupDistance, MatchesTheCubesSignedDistanceInTheBand) {

@@ -30,6 +30,20 @@ class HalfSpace : public WallGeometry {
   Eigen::Vector3d point_, normal_;
 };
 
+/// An infinite circular cylinder along a coordinate axis. `material_inside`: the material fills the
+/// cylinder (a silo wall); otherwise it surrounds it (an obstacle).
+class AxisCylinder : public WallGeometry {
+ public:
+  /// axis 0, 1 or 2; centre = the axis's position in the other two coordinates, in increasing order.
+  AxisCylinder(int axis, const double centre[2], double radius, bool material_inside);
+  double distance(const Eigen::Vector3d &x, Eigen::Vector3d &normal) const override;
+
+ private:
+  int axis_, u_, v_;
+  double cu_, cv_, radius_;
+  bool inside_;
+};
+
 /// Narrow-band signed distance of a closed or open triangle soup, sampled on its own grid (spacing
 /// `spacing`, band half-width `band`). Triangle winding gives the material side: counter-clockwise
 /// seen from the material. Outside the band the distance is +band (no constraint).
