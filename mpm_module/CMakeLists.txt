@@ -7,6 +7,7 @@ add_library(mpm_module STATIC
   src/decomposition.cpp
   src/grid.cpp
   src/migration.cpp
+  src/oracle.cpp
   src/particles.cpp
   src/seeding.cpp
   src/solver.cpp)

@@ -104,9 +104,10 @@ int wrap_shift(const Decomposition &dec, const SparseGrid &g, int d, int side) {
 
 // Sweep d sends the ghost slabs beyond the owned range along d. Ranges along axes already swept are
 // the owned ones (their ghosts were forwarded in an earlier sweep); along later axes the whole box,
-// so that corner contributions travel in two or three hops.
-void GridExchange::reverse_sum(SparseGrid &g) {
-  constexpr int kRec = 3 + 7;
+// so that corner contributions travel in two or three hops. `take(node, out)` appends a node's record
+// (or returns false to skip it) and clears what it sent; `add(node, in)` sums a received record.
+template <class Take, class Add>
+void GridExchange::reverse_sweeps(SparseGrid &g, int record, Take &&take, Add &&add) {
   for (int d = 0; d < 3; ++d) {
     for (int side = 0; side < 2; ++side) {
       const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
@@ -118,38 +119,28 @@ void GridExchange::reverse_sum(SparseGrid &g) {
         if (!in_slab) return;
         for (int e = 0; e < d; ++e)
           if (idx[e] < g.owned_lo()[e] || idx[e] >= g.owned_hi()[e]) return;
-        if (n.mass == 0.0 && n.force[0] == 0.0 && n.force[1] == 0.0 && n.force[2] == 0.0) return;
-        if (to != MPI_PROC_NULL) {
-          int s[3] = {i, j, k};
-          s[d] += shift;
-          send_.insert(send_.end(), {double(s[0]), double(s[1]), double(s[2]), n.mass, n.momentum[0], n.momentum[1],
-                                     n.momentum[2], n.force[0], n.force[1], n.force[2]});
-        }
-        // The ghost's contribution now belongs to its owner; the ghost copy is refreshed by forward_copy.
-        n.mass = 0.0;
-        n.momentum[0] = n.momentum[1] = n.momentum[2] = 0.0;
-        n.force[0] = n.force[1] = n.force[2] = 0.0;
+        const std::size_t at = send_.size();
+        int s[3] = {i, j, k};
+        s[d] += shift;
+        send_.insert(send_.end(), {double(s[0]), double(s[1]), double(s[2])});
+        // The ghost's contribution now belongs to its owner; the ghost copy is refreshed by a forward copy.
+        if (!take(n, send_) || to == MPI_PROC_NULL) send_.resize(at);
       });
       swap_buffers(dec_.comm, to, from, send_, recv_);
-      for (std::size_t r = 0; r < recv_.size(); r += kRec) {
+      for (std::size_t r = 0; r < recv_.size(); r += 3 + record) {
         const int i = static_cast<int>(recv_[r]), j = static_cast<int>(recv_[r + 1]), k = static_cast<int>(recv_[r + 2]);
         if (!g.in_box(i, j, k))
           throw DomainError("MPM grid: a neighbour sent ghost data for a node outside this rank's box");
-        GridNode &n = g.touch(i, j, k);
-        n.mass += recv_[r + 3];
-        for (int c = 0; c < 3; ++c) {
-          n.momentum[c] += recv_[r + 4 + c];
-          n.force[c] += recv_[r + 7 + c];
-        }
+        add(g.touch(i, j, k), &recv_[r + 3]);
       }
     }
   }
 }
 
-// Reverse order of reverse_sum: sweep d sends owned-along-d nodes within the ghost width of the face,
+// Reverse order of reverse_sweeps: sweep d sends owned-along-d nodes within the ghost width of the face,
 // including ghosts received along earlier-swept axes, so that corners are filled too.
-void GridExchange::forward_copy(SparseGrid &g) {
-  constexpr int kRec = 3 + 7;
+template <class Put, class Get>
+void GridExchange::forward_sweeps(SparseGrid &g, int record, Put &&put, Get &&get) {
   const int w = g.ghost_nodes();
   for (int d = 2; d >= 0; --d) {
     for (int side = 0; side < 2; ++side) {
@@ -164,26 +155,91 @@ void GridExchange::forward_copy(SparseGrid &g) {
           if (!near) return;
           for (int e = 0; e < d; ++e)
             if (idx[e] < g.owned_lo()[e] || idx[e] >= g.owned_hi()[e]) return;
-          if (n.mass == 0.0) return;
+          const std::size_t at = send_.size();
           int s[3] = {i, j, k};
           s[d] += shift;
-          send_.insert(send_.end(), {double(s[0]), double(s[1]), double(s[2]), n.mass, n.velocity[0], n.velocity[1],
-                                     n.velocity[2], n.velocity_old[0], n.velocity_old[1], n.velocity_old[2]});
+          send_.insert(send_.end(), {double(s[0]), double(s[1]), double(s[2])});
+          if (!put(n, send_)) send_.resize(at);
         });
       }
       swap_buffers(dec_.comm, to, from, send_, recv_);
-      for (std::size_t r = 0; r < recv_.size(); r += kRec) {
+      for (std::size_t r = 0; r < recv_.size(); r += 3 + record) {
         const int i = static_cast<int>(recv_[r]), j = static_cast<int>(recv_[r + 1]), k = static_cast<int>(recv_[r + 2]);
         if (!g.in_box(i, j, k)) continue;  // beyond this rank's ghost layer
-        GridNode &n = g.touch(i, j, k);
-        n.mass = recv_[r + 3];
-        for (int c = 0; c < 3; ++c) {
-          n.velocity[c] = recv_[r + 4 + c];
-          n.velocity_old[c] = recv_[r + 7 + c];
-        }
+        get(g.touch(i, j, k), &recv_[r + 3]);
       }
     }
   }
+}
+
+void GridExchange::reverse_sum(SparseGrid &g) {
+  reverse_sweeps(
+      g, 7,
+      [](GridNode &n, std::vector<double> &out) {
+        if (n.mass == 0.0 && n.force[0] == 0.0 && n.force[1] == 0.0 && n.force[2] == 0.0) return false;
+        out.insert(out.end(), {n.mass, n.momentum[0], n.momentum[1], n.momentum[2], n.force[0], n.force[1], n.force[2]});
+        n.mass = 0.0;
+        n.momentum[0] = n.momentum[1] = n.momentum[2] = 0.0;
+        n.force[0] = n.force[1] = n.force[2] = 0.0;
+        return true;
+      },
+      [](GridNode &n, const double *in) {
+        n.mass += in[0];
+        for (int c = 0; c < 3; ++c) {
+          n.momentum[c] += in[1 + c];
+          n.force[c] += in[4 + c];
+        }
+      });
+}
+
+void GridExchange::forward_copy(SparseGrid &g) {
+  forward_sweeps(
+      g, 7,
+      [](GridNode &n, std::vector<double> &out) {
+        if (n.mass == 0.0) return false;
+        out.insert(out.end(), {n.mass, n.velocity[0], n.velocity[1], n.velocity[2], n.velocity_old[0],
+                               n.velocity_old[1], n.velocity_old[2]});
+        return true;
+      },
+      [](GridNode &n, const double *in) {
+        n.mass = in[0];
+        for (int c = 0; c < 3; ++c) {
+          n.velocity[c] = in[1 + c];
+          n.velocity_old[c] = in[4 + c];
+        }
+      });
+}
+
+void GridExchange::reverse_sum_slots(SparseGrid &g, int first, int count) {
+  reverse_sweeps(
+      g, count,
+      [first, count](GridNode &n, std::vector<double> &out) {
+        double *s = node_slots(n) + first;
+        bool any = false;
+        for (int c = 0; c < count; ++c) any |= s[c] != 0.0;
+        if (!any) return false;
+        out.insert(out.end(), s, s + count);
+        for (int c = 0; c < count; ++c) s[c] = 0.0;
+        return true;
+      },
+      [first, count](GridNode &n, const double *in) {
+        double *s = node_slots(n) + first;
+        for (int c = 0; c < count; ++c) s[c] += in[c];
+      });
+}
+
+void GridExchange::forward_copy_slots(SparseGrid &g, int first, int count) {
+  forward_sweeps(
+      g, count,
+      [first, count](GridNode &n, std::vector<double> &out) {
+        const double *s = node_slots(n) + first;
+        out.insert(out.end(), s, s + count);
+        return true;
+      },
+      [first, count](GridNode &n, const double *in) {
+        double *s = node_slots(n) + first;
+        for (int c = 0; c < count; ++c) s[c] = in[c];
+      });
 }
 
 }  // namespace mpm

@@ -21,6 +21,12 @@ struct GridNode {
   double velocity_old[3];  ///< momentum/mass before the update (FLIP increments)
   double pad1[2];
 };
+constexpr int kGridNodeSlots = 16;
+static_assert(sizeof(GridNode) == kGridNodeSlots * sizeof(double), "GridNode is 16 doubles, one after the other");
+/// A node's doubles in declaration order, for grids that give the slots their own meaning (the zone
+/// oracle's level set) and for the slot-wise exchanges.
+inline double *node_slots(GridNode &n) { return &n.mass; }
+inline const double *node_slots(const GridNode &n) { return &n.mass; }
 
 class SparseGrid {
  public:
@@ -127,8 +133,14 @@ class GridExchange {
   void set_decomposition(const Decomposition &dec) { dec_ = dec; }
   void reverse_sum(SparseGrid &grid);
   void forward_copy(SparseGrid &grid);
+  /// The same for slots [first, first + count) of every node of the active blocks (zeros included), for
+  /// grids that use GridNode's slots for other fields.
+  void reverse_sum_slots(SparseGrid &grid, int first, int count);
+  void forward_copy_slots(SparseGrid &grid, int first, int count);
 
  private:
+  template <class Take, class Add> void reverse_sweeps(SparseGrid &g, int record, Take &&take, Add &&add);
+  template <class Put, class Get> void forward_sweeps(SparseGrid &g, int record, Put &&put, Get &&get);
   Decomposition dec_;
   std::vector<double> send_, recv_;
 };

@@ -1,0 +1,120 @@
+/// Zone oracle (method.md sections 5 and 6): labels every MPM cell discrete, hybrid or continuum from where
+/// the material is, so that zones move with the flow.
+///
+/// Oracle 1, distance to the dilute surface. On a level-set grid `refine` times finer than the MPM grid
+/// (its nodes at the centres of the level-set cells, refine^3 of them in each MPM cell):
+///   1. packing fraction phi = grain volume with centre in a cube of side `window` around the node, over
+///      the cube's volume; a node with a material point in that cube is dense (phi = 1);
+///   2. interface where phi crosses phi_T, located on grid edges by linear interpolation; distance d >= 0
+///      at dense nodes by closest-point propagation (Jacobi sweeps, a ghost exchange each, enough sweeps
+///      to reach depth + half_thickness); dilute nodes have d = 0; optional walls as further interfaces;
+///   3. an MPM cell is discrete if every node has d <= L - delta, continuum if every node has
+///      d >= L + delta, hybrid otherwise (nodes that do not exist count as dilute);
+///   4. a cell never goes straight between discrete and continuum: it spends one update as hybrid.
+/// Oracle 2, shear localization. With the window-averaged velocity v of all elements, strain rate
+/// gdot = sqrt(D':D'/2) from central differences, and its Laplacian (dilute neighbours mirrored, so
+/// the free surface is not an edge), the localization number is
+///   xi = ell^2 |lap gdot| / max(<gdot>, gdot_floor),
+/// dimensionless, ell the grain diameter, <gdot> the mean rate of the dense material (all ranks). A cell
+/// with xi > shear_threshold at any dense node is discrete. Why this form: normalized by the local rate
+/// (method.md's first suggestion) or by any peak within a fixed reach, the number does not decay in a
+/// band's exponential tails, where gdot and its Laplacian fall together (for v ~ tanh(z/b) the ratio
+/// tends to 4 (ell/b)^2), so whole flows would be flagged. By the mean rate it is the same for any shear
+/// rate, zero in uniform shear, ~ 2 (ell/b)^2 gdot_band/<gdot> in a band of half width b, and decays like
+/// gdot itself away from it; gdot_floor keeps noise in still material from being flagged.
+/// Both are exact under any brick decomposition: every value is computed by the owner of its node from
+/// data the exchanges made identical, so labels do not depend on the number of ranks.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <unordered_map>
+
+#include "mpm/decomposition.h"
+#include "mpm/grid.h"
+#include "mpm/views.h"
+
+namespace mpm {
+
+enum class Zone : std::uint8_t { discrete = 0, hybrid = 1, continuum = 2 };
+
+struct OracleParams {
+  double origin[3] = {0, 0, 0};  ///< of the MPM grid
+  double h = 0.0;                ///< MPM cell size
+  int refine = 2;                ///< level-set cells per MPM cell edge
+  double window = 0.0;           ///< side of the packing-fraction cube [m]; rounded to an odd number of level-set cells
+  double phi_threshold = 0.3;
+  double depth = 0.0;            ///< coupling depth L [m]
+  double half_thickness = 0.0;   ///< delta [m]; 0 < delta < L
+  double shear_threshold = 0.0;  ///< xi above which a cell goes discrete; 0 switches oracle 2 off
+  double grain_length = 0.0;     ///< ell [m]
+  double rate_floor = 0.0;       ///< gdot_floor [1/s]
+  void validate() const;         ///< throws ParameterError naming the parameter
+};
+
+/// What the oracle reads: grains (centre, velocity, mass in the discrete system, volume of the grain)
+/// and material points (centre, velocity, mass).
+struct OracleInput {
+  std::size_t grains = 0;
+  Vec3View grain_x, grain_v;
+  ScalarView grain_mass, grain_volume;
+  std::size_t points = 0;
+  Vec3View point_x, point_v;
+  ScalarView point_mass;
+};
+
+struct CellIndex {
+  long i, j, k;
+  bool operator==(const CellIndex &o) const { return i == o.i && j == o.j && k == o.k; }
+};
+struct CellIndexHash {
+  std::size_t operator()(const CellIndex &c) const {
+    return static_cast<std::size_t>(c.i * 73856093L) ^ static_cast<std::size_t>(c.j * 19349663L) ^
+           static_cast<std::size_t>(c.k * 83492791L);
+  }
+};
+
+class ZoneOracle {
+ public:
+  ZoneOracle(const OracleParams &params, const Decomposition &dec);
+  void set_decomposition(const Decomposition &dec);
+
+  /// Collective. Recomputes the labels of every cell within this rank's box (its subdomain plus at least
+  /// one MPM cell). wall_distance, if given, is the distance from x to the nearest wall (walls discrete).
+  void update(const OracleInput &in, const std::function<double(const double *)> &wall_distance = nullptr);
+
+  /// Label of the MPM cell holding x from the last update; discrete where it has none.
+  Zone label_at(const double *x) const;
+  Zone label(const CellIndex &c) const;
+  CellIndex cell_of(const double *x) const;
+  /// Interface distance at the level-set node nearest to x (0 dilute, depth + half_thickness + one
+  /// level-set cell where no interface is nearer), and the localization number there; false if this rank
+  /// holds no such node.
+  bool sample(const double *x, double &distance, double &phi, double &localization) const;
+  const std::unordered_map<CellIndex, Zone, CellIndexHash> &labels() const { return labels_; }
+  const OracleParams &params() const { return params_; }
+  double level_set_spacing() const { return hl_; }
+  double mean_rate() const { return mean_rate_; }  ///< <gdot> of the last update (oracle 2)
+  /// Cells of each label whose centre lies in this rank's subdomain (each cell counted by one rank).
+  std::array<long, 3> owned_counts() const;
+
+ private:
+  void bin(const OracleInput &in);
+  void packing_and_velocity();
+  void strain_rate_and_localization();
+  void interface_distance(const std::function<double(const double *)> &wall_distance);
+  void label_cells();
+
+  OracleParams params_;
+  Decomposition dec_;
+  double hl_;
+  double ls_origin_[3];
+  int window_nodes_;
+  double mean_rate_ = 0.0;  ///< half width m of the (2m+1)^3 window
+  SparseGrid grid_;
+  GridExchange exchange_;
+  std::unordered_map<CellIndex, Zone, CellIndexHash> labels_;
+};
+
+}  // namespace mpm

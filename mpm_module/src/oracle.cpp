@@ -1,0 +1,384 @@
+#include "mpm/oracle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mpm/errors.h"
+
+namespace mpm {
+
+namespace {
+
+// The level set's fields in GridNode's 16 slots. The first six are binned and reverse-summed.
+// Dense means phi >= phi_T everywhere: a node that a neighbour rank holds as ghost but its owner never
+// touched reads as zeros, and so as dilute, as it is missing on the owner.
+enum Slot : int {
+  kVolume = 0,     // grain volume of the elements nearest to the node
+  kMass = 1,       // element mass
+  kMomentum = 2,   // 3
+  kPoints = 5,     // number of material points
+  kPhi = 6,        // packing fraction (1 near a material point)
+  kVelocity = 7,   // 3, window average
+  kRate = 10,      // gdot
+  kXi = 11,        // localization number
+  kClosest = 12,   // 3, closest interface point
+  kDistance = 15,  // distance to it at dense nodes (the cap where none is known); dilute nodes: 0
+};
+constexpr int kBinned = 6;
+
+
+long floor_div(long a, long b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+}  // namespace
+
+void OracleParams::validate() const {
+  if (!(h > 0.0) || !std::isfinite(h)) throw ParameterError("cell", h, "(0, inf) m");
+  if (!(refine >= 1 && refine <= 8)) throw ParameterError("refine", refine, "[1, 8]");
+  if (!(window > 0.0) || !std::isfinite(window)) throw ParameterError("window", window, "(0, inf) m");
+  if (!(phi_threshold > 0.0 && phi_threshold < 1.0)) throw ParameterError("packing", phi_threshold, "(0, 1)");
+  if (!(depth > 0.0) || !std::isfinite(depth)) throw ParameterError("depth", depth, "(0, inf) m");
+  if (!(half_thickness > 0.0 && half_thickness < depth))
+    throw ParameterError("half_thickness", half_thickness, "(0, depth) m");
+  if (!(shear_threshold >= 0.0) || !std::isfinite(shear_threshold))
+    throw ParameterError("shear", shear_threshold, "[0, inf)");
+  if (shear_threshold > 0.0) {
+    if (!(grain_length > 0.0) || !std::isfinite(grain_length)) throw ParameterError("shear length", grain_length, "(0, inf) m");
+    if (!(rate_floor > 0.0) || !std::isfinite(rate_floor)) throw ParameterError("shear floor", rate_floor, "(0, inf) 1/s");
+  }
+}
+
+namespace {
+double level_set_spacing_of(const OracleParams &p) {
+  p.validate();
+  return p.h / p.refine;
+}
+int ghost_width(const OracleParams &p, int window_nodes) {
+  return std::max(window_nodes + 1, p.refine);
+}
+int half_window(const OracleParams &p, double hl) {
+  // (2m + 1) hl closest to the requested side
+  return std::max(0, static_cast<int>(std::lround((p.window / hl - 1.0) / 2.0)));
+}
+}  // namespace
+
+ZoneOracle::ZoneOracle(const OracleParams &params, const Decomposition &dec)
+    : params_(params),
+      dec_(dec),
+      hl_(level_set_spacing_of(params)),
+      ls_origin_{params.origin[0] + 0.5 * hl_, params.origin[1] + 0.5 * hl_, params.origin[2] + 0.5 * hl_},
+      window_nodes_(half_window(params, hl_)),
+      grid_(ls_origin_, hl_, ghost_width(params, window_nodes_)),
+      exchange_(dec) {
+  grid_.set_subdomain(dec);
+}
+
+void ZoneOracle::set_decomposition(const Decomposition &dec) {
+  dec_ = dec;
+  exchange_.set_decomposition(dec);
+  grid_.set_subdomain(dec);
+}
+
+CellIndex ZoneOracle::cell_of(const double *x) const {
+  const double h = params_.h;
+  return CellIndex{static_cast<long>(std::floor((x[0] - params_.origin[0]) / h)),
+                   static_cast<long>(std::floor((x[1] - params_.origin[1]) / h)),
+                   static_cast<long>(std::floor((x[2] - params_.origin[2]) / h))};
+}
+
+Zone ZoneOracle::label(const CellIndex &c) const {
+  auto it = labels_.find(c);
+  return it == labels_.end() ? Zone::discrete : it->second;
+}
+
+Zone ZoneOracle::label_at(const double *x) const { return label(cell_of(x)); }
+
+bool ZoneOracle::sample(const double *x, double &distance, double &phi, double &localization) const {
+  int n[3];
+  for (int d = 0; d < 3; ++d) n[d] = static_cast<int>(std::floor((x[d] - params_.origin[d]) / hl_));
+  const GridNode *node = grid_.find(n[0], n[1], n[2]);
+  if (!node) return false;
+  const double *s = node_slots(*node);
+  distance = s[kPhi] >= params_.phi_threshold ? s[kDistance] : 0.0;
+  phi = s[kPhi];
+  localization = s[kXi];
+  return true;
+}
+
+std::array<long, 3> ZoneOracle::owned_counts() const {
+  std::array<long, 3> count = {0, 0, 0};
+  for (const auto &kv : labels_) {
+    const long c[3] = {kv.first.i, kv.first.j, kv.first.k};
+    bool mine = true;
+    for (int d = 0; d < 3 && mine; ++d) {
+      const double x = params_.origin[d] + (c[d] + 0.5) * params_.h;
+      mine = x >= dec_.sublo[d] && x < dec_.subhi[d];
+    }
+    if (mine) ++count[static_cast<int>(kv.second)];
+  }
+  return count;
+}
+
+void ZoneOracle::update(const OracleInput &in, const std::function<double(const double *)> &wall_distance) {
+  bin(in);
+  packing_and_velocity();
+  if (params_.shear_threshold > 0.0) strain_rate_and_localization();
+  interface_distance(wall_distance);
+  label_cells();
+}
+
+// Each element's volume, mass and momentum go to the level-set node of the level-set cell holding it.
+void ZoneOracle::bin(const OracleInput &in) {
+  grid_.clear();
+  auto add = [&](const double *x, const double *v, double m, double volume, double point) {
+    int n[3];
+    for (int d = 0; d < 3; ++d) n[d] = static_cast<int>(std::floor((x[d] - params_.origin[d]) / hl_));
+    if (!grid_.in_box(n[0], n[1], n[2]))
+      throw DomainError("zone oracle: an element at (" + std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
+                        std::to_string(x[2]) + ") lies beyond this rank's level-set box");
+    double *s = node_slots(grid_.touch(n[0], n[1], n[2]));
+    s[kVolume] += volume;
+    s[kMass] += m;
+    for (int c = 0; c < 3; ++c) s[kMomentum + c] += m * v[c];
+    s[kPoints] += point;
+  };
+  for (std::size_t i = 0; i < in.grains; ++i) add(in.grain_x[i], in.grain_v[i], *in.grain_mass[i], *in.grain_volume[i], 0.0);
+  for (std::size_t i = 0; i < in.points; ++i) add(in.point_x[i], in.point_v[i], *in.point_mass[i], 0.0, 1.0);
+  exchange_.reverse_sum_slots(grid_, 0, kBinned);
+  exchange_.forward_copy_slots(grid_, 0, kBinned);
+}
+
+void ZoneOracle::packing_and_velocity() {
+  const int m = window_nodes_, reach = m + 1;
+  // Owned nodes within reach of a binned node exist from here on (collected first: touch() may grow
+  // the block pool under for_each_node).
+  std::vector<std::array<int, 3>> binned;
+  grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+    const double *s = node_slots(n);
+    if (s[kMass] != 0.0 || s[kVolume] != 0.0 || s[kPoints] != 0.0) binned.push_back({i, j, k});
+  });
+  for (const auto &b : binned)
+    for (int a = -reach; a <= reach; ++a)
+      for (int c = -reach; c <= reach; ++c)
+        for (int e = -reach; e <= reach; ++e)
+          if (grid_.owns(b[0] + a, b[1] + c, b[2] + e)) grid_.touch(b[0] + a, b[1] + c, b[2] + e);
+
+  const double window_volume = std::pow((2 * m + 1) * hl_, 3);
+  grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+    if (!grid_.owns(i, j, k)) return;
+    double volume = 0.0, mass = 0.0, momentum[3] = {0, 0, 0}, points = 0.0;
+    for (int a = -m; a <= m; ++a)
+      for (int c = -m; c <= m; ++c)
+        for (int e = -m; e <= m; ++e) {
+          const GridNode *nb = grid_.find(i + a, j + c, k + e);
+          if (!nb) continue;
+          const double *t = node_slots(*nb);
+          volume += t[kVolume];
+          mass += t[kMass];
+          points += t[kPoints];
+          for (int d = 0; d < 3; ++d) momentum[d] += t[kMomentum + d];
+        }
+    double *s = node_slots(n);
+    s[kPhi] = points > 0.0 ? 1.0 : volume / window_volume;
+    for (int d = 0; d < 3; ++d) s[kVelocity + d] = mass > 0.0 ? momentum[d] / mass : 0.0;
+  });
+  exchange_.forward_copy_slots(grid_, kPhi, 4);
+}
+
+void ZoneOracle::strain_rate_and_localization() {
+  const double phiT = params_.phi_threshold;
+  auto dense = [&](const GridNode *n) { return n && node_slots(*n)[kPhi] >= phiT; };
+  grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+    if (!grid_.owns(i, j, k)) return;
+    double *s = node_slots(n);
+    s[kRate] = 0.0;
+    if (s[kPhi] < phiT) return;
+    double L[3][3];  // L[a][b] = dv_a / dx_b
+    for (int b = 0; b < 3; ++b) {
+      int up[3] = {i, j, k}, dn[3] = {i, j, k};
+      ++up[b];
+      --dn[b];
+      const GridNode *nu = grid_.find(up[0], up[1], up[2]), *nd = grid_.find(dn[0], dn[1], dn[2]);
+      const double *vu = dense(nu) ? node_slots(*nu) + kVelocity : nullptr;
+      const double *vd = dense(nd) ? node_slots(*nd) + kVelocity : nullptr;
+      for (int a = 0; a < 3; ++a) {
+        if (vu && vd) L[a][b] = (vu[a] - vd[a]) / (2.0 * hl_);
+        else if (vu) L[a][b] = (vu[a] - s[kVelocity + a]) / hl_;
+        else if (vd) L[a][b] = (s[kVelocity + a] - vd[a]) / hl_;
+        else L[a][b] = 0.0;
+      }
+    }
+    double D[3][3], tr = L[0][0] + L[1][1] + L[2][2], dd = 0.0;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        D[a][b] = 0.5 * (L[a][b] + L[b][a]) - (a == b ? tr / 3.0 : 0.0);
+        dd += D[a][b] * D[a][b];
+      }
+    s[kRate] = std::sqrt(0.5 * dd);
+  });
+  exchange_.forward_copy_slots(grid_, kRate, 1);
+
+  // Mean rate of the dense material: two numbers summed over the ranks, whatever the element count.
+  double sums[2] = {0.0, 0.0}, total[2];
+  grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+    if (!grid_.owns(i, j, k) || node_slots(n)[kPhi] < phiT) return;
+    sums[0] += node_slots(n)[kRate];
+    sums[1] += 1.0;
+  });
+  MPI_Allreduce(sums, total, 2, MPI_DOUBLE, MPI_SUM, dec_.comm);
+  const double mean_rate = total[1] > 0.0 ? total[0] / total[1] : 0.0;
+  mean_rate_ = mean_rate;
+
+  const double ell2 = params_.grain_length * params_.grain_length;
+  grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+    if (!grid_.owns(i, j, k)) return;
+    double *s = node_slots(n);
+    s[kXi] = 0.0;
+    if (s[kPhi] < phiT) return;
+    double lap = 0.0;
+    for (int b = 0; b < 3; ++b)
+      for (int side = -1; side <= 1; side += 2) {
+        int q[3] = {i, j, k};
+        q[b] += side;
+        const GridNode *nb = grid_.find(q[0], q[1], q[2]);
+        // mirrored across the free surface: the rate's drop there is not a band edge
+        lap += (dense(nb) ? node_slots(*nb)[kRate] : s[kRate]) - s[kRate];
+      }
+    lap /= hl_ * hl_;
+    s[kXi] = ell2 * std::abs(lap) / std::max(mean_rate, params_.rate_floor);
+  });
+  exchange_.forward_copy_slots(grid_, kXi, 1);
+}
+
+void ZoneOracle::interface_distance(const std::function<double(const double *)> &wall_distance) {
+  const double phiT = params_.phi_threshold;
+  const double cap = params_.depth + params_.half_thickness + hl_;
+  auto position = [&](int i, int j, int k, double *x) {
+    x[0] = ls_origin_[0] + i * hl_;
+    x[1] = ls_origin_[1] + j * hl_;
+    x[2] = ls_origin_[2] + k * hl_;
+  };
+  // Seeds: the crossing phi = phi_T on each edge from a dense node to a dilute (or missing) neighbour.
+  grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+    if (!grid_.owns(i, j, k)) return;
+    double *s = node_slots(n);
+    if (s[kPhi] < phiT) {
+      s[kDistance] = 0.0;
+      return;
+    }
+    double x[3];
+    position(i, j, k, x);
+    s[kDistance] = cap;
+    for (int b = 0; b < 3; ++b)
+      for (int side = -1; side <= 1; side += 2) {
+        int q[3] = {i, j, k};
+        q[b] += side;
+        const GridNode *nb = grid_.find(q[0], q[1], q[2]);
+        const double phi_nb = nb ? node_slots(*nb)[kPhi] : 0.0;
+        if (phi_nb >= phiT) continue;
+        const double t = (s[kPhi] - phiT) / (s[kPhi] - phi_nb);
+        if (t * hl_ < s[kDistance]) {
+          s[kDistance] = t * hl_;
+          for (int d = 0; d < 3; ++d) s[kClosest + d] = x[d];
+          s[kClosest + b] += side * t * hl_;
+        }
+      }
+  });
+  exchange_.forward_copy_slots(grid_, kClosest, 4);
+
+  // Closest-point propagation, Jacobi: each sweep reads the previous sweep's values only, so the result
+  // does not depend on the order of nodes or on the decomposition.
+  const int sweeps = static_cast<int>(std::ceil(cap / hl_)) + 1;
+  struct Update {
+    GridNode *node;
+    double closest[3], distance;
+  };
+  std::vector<Update> updates;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    updates.clear();
+    grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+      if (!grid_.owns(i, j, k)) return;
+      const double *s = node_slots(n);
+      if (s[kPhi] < phiT) return;
+      double x[3];
+      position(i, j, k, x);
+      Update u{&n, {s[kClosest], s[kClosest + 1], s[kClosest + 2]}, s[kDistance]};
+      bool changed = false;
+      for (int a = -1; a <= 1; ++a)
+        for (int c = -1; c <= 1; ++c)
+          for (int e = -1; e <= 1; ++e) {
+            if (!a && !c && !e) continue;
+            const GridNode *nb = grid_.find(i + a, j + c, k + e);
+            if (!nb) continue;
+            const double *t = node_slots(*nb);
+            if (t[kPhi] < phiT || t[kDistance] >= cap) continue;  // dilute, or no interface known yet
+            const double dx = x[0] - t[kClosest], dy = x[1] - t[kClosest + 1], dz = x[2] - t[kClosest + 2];
+            const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+            if (dist < u.distance) {
+              u.distance = dist;
+              for (int d = 0; d < 3; ++d) u.closest[d] = t[kClosest + d];
+              changed = true;
+            }
+          }
+      if (changed) updates.push_back(u);
+    });
+    for (const Update &u : updates) {
+      double *s = node_slots(*u.node);
+      for (int d = 0; d < 3; ++d) s[kClosest + d] = u.closest[d];
+      s[kDistance] = std::min(u.distance, cap);
+    }
+    exchange_.forward_copy_slots(grid_, kClosest, 4);
+  }
+
+  // Walls as further interfaces: evaluated at every node held (owned or ghost) from the same function.
+  if (wall_distance)
+    grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+      double *s = node_slots(n);
+      if (s[kPhi] < phiT) return;
+      double x[3];
+      position(i, j, k, x);
+      s[kDistance] = std::min(s[kDistance], std::max(0.0, wall_distance(x)));
+    });
+}
+
+void ZoneOracle::label_cells() {
+  struct Extent {
+    double dmin = std::numeric_limits<double>::infinity(), dmax = 0.0;
+    int nodes = 0;
+    bool localized = false;
+  };
+  const long r = params_.refine;
+  const double phiT = params_.phi_threshold;
+  const bool shear = params_.shear_threshold > 0.0;
+  std::unordered_map<CellIndex, Extent, CellIndexHash> cells;
+  grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+    const CellIndex c{floor_div(i, r), floor_div(j, r), floor_div(k, r)};
+    const long lo[3] = {c.i * r, c.j * r, c.k * r};
+    for (int d = 0; d < 3; ++d)
+      if (lo[d] < grid_.box_lo()[d] || lo[d] + r > grid_.box_hi()[d]) return;  // cell not wholly in the box
+    const double *s = node_slots(n);
+    const double dist = s[kPhi] >= phiT ? s[kDistance] : 0.0;
+    Extent &e = cells[c];
+    e.dmin = std::min(e.dmin, dist);
+    e.dmax = std::max(e.dmax, dist);
+    ++e.nodes;
+    if (shear && s[kPhi] >= phiT && s[kXi] > params_.shear_threshold) e.localized = true;
+  });
+  const double lo = params_.depth - params_.half_thickness, hi = params_.depth + params_.half_thickness;
+  std::unordered_map<CellIndex, Zone, CellIndexHash> next;
+  next.reserve(cells.size());
+  for (const auto &kv : cells) {
+    Extent e = kv.second;
+    if (e.nodes < r * r * r) e.dmin = 0.0;  // missing nodes are dilute
+    Zone z = e.dmax <= lo ? Zone::discrete : (e.dmin >= hi ? Zone::continuum : Zone::hybrid);
+    if (e.localized) z = Zone::discrete;
+    auto old = labels_.find(kv.first);
+    if (old != labels_.end() && z != Zone::hybrid && old->second != Zone::hybrid && old->second != z) z = Zone::hybrid;
+    next.emplace(kv.first, z);
+  }
+  labels_.swap(next);
+}
+
+}  // namespace mpm

@@ -1,0 +1,287 @@
+// Zone oracle on one rank: the distance field of known geometries, labels from it, hysteresis, material
+// points as dense material, and a shear band found in a prescribed velocity field.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "mpm/errors.h"
+#include "mpm/oracle.h"
+
+namespace {
+
+constexpr double kD = 0.01;   // grain diameter
+constexpr double kH = 0.04;   // MPM cell (4 d)
+constexpr double kHl = 0.02;  // level-set spacing (refine 2)
+
+// Grains on a simple cubic lattice of spacing d (packing pi/6), sites at (a + 1/2) d.
+struct Elements {
+  std::vector<double> x, v, m, vol;
+  std::vector<double> px, pv, pm;
+  void grain(double a, double b, double c, const double *vel = nullptr) {
+    x.insert(x.end(), {a, b, c});
+    v.insert(v.end(), {vel ? vel[0] : 0.0, vel ? vel[1] : 0.0, vel ? vel[2] : 0.0});
+    vol.push_back(M_PI / 6.0 * kD * kD * kD);
+    m.push_back(2500.0 * vol.back());
+  }
+  void point(double a, double b, double c) {
+    px.insert(px.end(), {a, b, c});
+    pv.insert(pv.end(), {0.0, 0.0, 0.0});
+    pm.push_back(1e-3);
+  }
+  void lattice(double x1, double y1, double z1, const std::function<bool(double, double, double)> &inside,
+               const std::function<double(double)> &vx = nullptr) {
+    for (double a = 0.5 * kD; a < x1; a += kD)
+      for (double b = 0.5 * kD; b < y1; b += kD)
+        for (double c = 0.5 * kD; c < z1; c += kD)
+          if (inside(a, b, c)) {
+            const double vel[3] = {vx ? vx(c) : 0.0, 0.0, 0.0};
+            grain(a, b, c, vel);
+          }
+  }
+  mpm::OracleInput input() {
+    mpm::OracleInput in;
+    in.grains = m.size();
+    in.grain_x = mpm::Vec3View(x.data());
+    in.grain_v = mpm::Vec3View(v.data());
+    in.grain_mass = mpm::ScalarView(m.data());
+    in.grain_volume = mpm::ScalarView(vol.data());
+    in.points = pm.size();
+    in.point_x = mpm::Vec3View(px.data());
+    in.point_v = mpm::Vec3View(pv.data());
+    in.point_mass = mpm::ScalarView(pm.data());
+    return in;
+  }
+};
+
+// x, y periodic over 0.16 m (8 level-set cells); z open over [0, 0.4].
+mpm::Decomposition column_box(double zhi = 0.4) {
+  const double lo[3] = {0, 0, 0}, hi[3] = {0.16, 0.16, zhi};
+  const bool per[3] = {true, true, false};
+  return mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+}
+
+mpm::OracleParams params(double depth, double half) {
+  mpm::OracleParams p;
+  p.h = kH;
+  p.refine = 2;
+  p.window = kHl;  // one level-set cell: 8 lattice sites
+  p.phi_threshold = 0.3;
+  p.depth = depth;
+  p.half_thickness = half;
+  return p;
+}
+
+// Level-set node k along z sits at (k + 1/2) hl.
+double node_z(int k) { return (k + 0.5) * kHl; }
+
+TEST(ZoneOracle, SlabDistanceIsDepthBelowTheNearerFace) {
+  // A slab filling z in [0, 0.32): both faces are interfaces (nothing below z = 0 either).
+  Elements e;
+  e.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; });
+  const double L = 0.08, delta = 0.02, cap = L + delta + kHl;
+  mpm::ZoneOracle oracle(params(L, delta), column_box());
+  auto in = e.input();
+  oracle.update(in);
+  double worst = 0.0;
+  int dense = 0;
+  for (int k = 0; k < 16; ++k) {
+    const double x[3] = {0.05, 0.07, node_z(k)};
+    double dist, phi, xi;
+    ASSERT_TRUE(oracle.sample(x, dist, phi, xi));
+    EXPECT_NEAR(phi, M_PI / 6.0, 1e-12);  // 8 whole lattice sites per level-set cell
+    ++dense;
+    const double exact = std::min(cap, std::min(node_z(k), 0.32 - node_z(k)));
+    worst = std::max(worst, std::abs(dist - exact));
+  }
+  // The faces are found by linear interpolation of phi across the cell beyond the last dense node:
+  // (phi - phi_T)/phi = 0.427 hl past its centre, 0.073 hl short of the true face.
+  EXPECT_EQ(dense, 16);
+  EXPECT_NEAR(worst, 0.0727 * kHl, 0.002 * kHl);
+  const double above[3] = {0.05, 0.05, 0.35};
+  double dist = 1, phi = 1, xi = 1;
+  ASSERT_TRUE(oracle.sample(above, dist, phi, xi));
+  EXPECT_EQ(phi, 0.0);
+  EXPECT_EQ(dist, 0.0);
+}
+
+TEST(ZoneOracle, BallDistanceWithinOneLevelSetCell) {
+  Elements e;
+  const double c = 0.2, R = 0.15;
+  auto inside = [&](double a, double b, double z) {
+    return (a - c) * (a - c) + (b - c) * (b - c) + (z - c) * (z - c) < R * R;
+  };
+  e.lattice(0.4, 0.4, 0.4, inside);
+  const double lo[3] = {0, 0, 0}, hi[3] = {0.4, 0.4, 0.4};
+  const bool per[3] = {false, false, false};
+  const double L = 0.08, delta = 0.02, cap = L + delta + kHl;
+  mpm::ZoneOracle oracle(params(L, delta), mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per));
+  auto in = e.input();
+  oracle.update(in);
+  double worst = 0.0;
+  int checked = 0;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j)
+      for (int k = 0; k < 20; ++k) {
+        const double x[3] = {node_z(i), node_z(j), node_z(k)};
+        const double r = std::sqrt((x[0] - c) * (x[0] - c) + (x[1] - c) * (x[1] - c) + (x[2] - c) * (x[2] - c));
+        if (r > R - kHl) continue;  // well inside only: the surface cells are partly filled
+        double dist, phi, xi;
+        ASSERT_TRUE(oracle.sample(x, dist, phi, xi));
+        worst = std::max(worst, std::abs(dist - std::min(cap, R - r)));
+        ++checked;
+      }
+  // The lattice's own staircase and the window put the phi_T crossing within one level-set cell of the
+  // sphere (measured 0.31 hl); closest-point propagation adds no error of its own beyond that.
+  EXPECT_GT(checked, 1000);  // 4/3 pi (R - hl)^3 / hl^3 = 1150 nodes
+  EXPECT_LT(worst, 0.5 * kHl);  // measured 0.31 hl
+  std::printf("ball: %d nodes, largest distance error %.3f hl\n", checked, worst / kHl);
+}
+
+// Labels of the slab's MPM cells from the thresholds L - delta and L + delta (whole multiples of hl, so
+// that no node distance sits on a threshold): node distances are (n + 1/2) hl - 0.073 hl.
+TEST(ZoneOracle, SlabLabelsFollowTheThresholds) {
+  Elements e;
+  e.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; });
+  const double L = 0.08, delta = 0.02;  // discrete if d <= 3 hl everywhere in the cell, continuum if >= 5 hl
+  mpm::ZoneOracle oracle(params(L, delta), column_box());
+  auto in = e.input();
+  oracle.update(in);
+  // MPM cells along z: nodes of cell c at (2c + 1/2) hl and (2c + 3/2) hl; depth below the nearer face.
+  // Nearer-face distances (n + 0.427) hl, capped at L + delta + hl = 6 hl: the slab's 8 cells read
+  // D (0.4, 1.4), H (2.4, 3.4), H (4.4, 5.4), C, C, H, H, D; the empty cells above are discrete.
+  using Z = mpm::Zone;
+  const Z expect[10] = {Z::discrete, Z::hybrid, Z::hybrid, Z::continuum, Z::continuum,
+                        Z::hybrid,   Z::hybrid, Z::discrete, Z::discrete, Z::discrete};
+  for (int c = 0; c < 10; ++c)
+    for (int a = 0; a < 4; ++a) {
+      const double x[3] = {(a + 0.5) * kH, 0.02, (c + 0.5) * kH};
+      EXPECT_EQ(static_cast<int>(oracle.label_at(x)), static_cast<int>(expect[c])) << "cell " << c;
+    }
+}
+
+TEST(ZoneOracle, NoCellGoesStraightBetweenDiscreteAndContinuum) {
+  const double L = 0.08, delta = 0.02;
+  mpm::ZoneOracle oracle(params(L, delta), column_box());
+  Elements thick, thin;
+  thick.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; });
+  thin.lattice(0.16, 0.16, 0.16, [](double, double, double) { return true; });
+  const double core[3] = {0.02, 0.02, 4.5 * kH};  // continuum in the thick slab, above the thin one
+  const double mid[3] = {0.02, 0.02, 3.5 * kH};   // continuum in the thick slab, discrete in the thin one
+  auto in_thick = thick.input(), in_thin = thin.input();
+  oracle.update(in_thick);
+  ASSERT_EQ(oracle.label_at(mid), mpm::Zone::continuum);
+  ASSERT_EQ(oracle.label_at(core), mpm::Zone::continuum);
+  oracle.update(in_thin);
+  EXPECT_EQ(oracle.label_at(mid), mpm::Zone::hybrid);   // would be discrete: one period as hybrid first
+  EXPECT_EQ(oracle.label_at(core), mpm::Zone::hybrid);  // emptied: hybrid first as well
+  oracle.update(in_thin);
+  EXPECT_EQ(oracle.label_at(mid), mpm::Zone::discrete);
+  oracle.update(in_thick);
+  EXPECT_EQ(oracle.label_at(mid), mpm::Zone::hybrid);  // and back: discrete -> hybrid -> continuum
+  oracle.update(in_thick);
+  EXPECT_EQ(oracle.label_at(mid), mpm::Zone::continuum);
+}
+
+TEST(ZoneOracle, MaterialPointsAreDense) {
+  // A slab of points under a layer of grains: the points' region counts as dense whatever their mass,
+  // so the depth is measured from the grains' top only.
+  Elements e;
+  e.lattice(0.16, 0.16, 0.32, [](double, double, double z) { return z > 0.24; });
+  for (double a = 0.005; a < 0.16; a += 0.01)
+    for (double b = 0.005; b < 0.16; b += 0.01)
+      for (double c = 0.005; c < 0.24; c += 0.01) e.point(a, b, c);
+  mpm::ZoneOracle oracle(params(0.08, 0.02), column_box());
+  auto in = e.input();
+  oracle.update(in);
+  const double x[3] = {0.05, 0.05, node_z(6)};  // 0.13 m below the top, 0.13 m above the floor
+  double dist, phi, xi;
+  ASSERT_TRUE(oracle.sample(x, dist, phi, xi));
+  EXPECT_EQ(phi, 1.0);
+  EXPECT_NEAR(dist, 0.08 + 0.02 + kHl, 1e-12);  // beyond the cap: no interface within L + delta
+  EXPECT_EQ(oracle.label_at(x), mpm::Zone::continuum);
+}
+
+TEST(ZoneOracle, WallsCountAsInterfacesWhenGiven) {
+  Elements e;
+  e.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; });
+  mpm::ZoneOracle oracle(params(0.08, 0.02), column_box());
+  auto in = e.input();
+  const double core[3] = {0.02, 0.02, 4.5 * kH};
+  oracle.update(in);
+  EXPECT_EQ(oracle.label_at(core), mpm::Zone::continuum);
+  // a wall at x = 0 (periodic images aside): the core cell next to it is within L - delta of it
+  mpm::ZoneOracle with_wall(params(0.08, 0.02), column_box());
+  with_wall.update(in, [](const double *x) { return x[0]; });
+  with_wall.update(in, [](const double *x) { return x[0]; });
+  EXPECT_EQ(with_wall.label_at(core), mpm::Zone::discrete);
+}
+
+// Oracle 2: v_x = U tanh((z - z0)/b) localizes shear in a band of a few b around z0. The normalized
+// Laplacian flags it; a uniform simple shear (gdot constant) flags nothing.
+TEST(ZoneOracle, ShearBandIsFlaggedAndUniformShearIsNot) {
+  const double z0 = 0.16, b = 4 * kD, U = 0.5;
+  auto band = [&](double z) { return U * std::tanh((z - z0) / b); };
+  auto uniform = [&](double z) { return 2.0 * (z - z0); };
+  auto run = [&](const std::function<double(double)> &vx, double threshold) {
+    Elements e;
+    e.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; }, vx);
+    mpm::OracleParams p = params(0.04, 0.01);  // shallow: the interior is continuum without oracle 2
+    p.shear_threshold = threshold;
+    p.grain_length = kD;
+    p.rate_floor = 0.1;
+    auto oracle = std::make_unique<mpm::ZoneOracle>(p, column_box());
+    auto in = e.input();
+    oracle->update(in);
+    return oracle;
+  };
+  // xi measured at the band's centre and a few b away, to state the threshold against
+  auto probe = run(band, 0.0);
+  auto xi_at = [&](mpm::ZoneOracle &o, double z) {
+    const double x[3] = {0.05, 0.05, z};
+    double dist, phi, xi;
+    EXPECT_TRUE(o.sample(x, dist, phi, xi));
+    return xi;
+  };
+  ASSERT_EQ(xi_at(*probe, z0), 0.0);  // oracle 2 off: nothing computed
+  auto flagged = run(band, 0.05);
+  const double centre = std::max(xi_at(*flagged, z0 - 0.5 * kHl), xi_at(*flagged, z0 + 0.5 * kHl));
+  const double far = std::max(xi_at(*flagged, z0 - 3.5 * kHl), xi_at(*flagged, z0 + 3.5 * kHl));
+  std::printf("band: xi %.3f at the centre, %.4f at 3.5 hl = 1.75 b; mean rate %.3f 1/s\n", centre, far,
+              flagged->mean_rate());
+  // Continuous values: <gdot> = U/H = 1.56 1/s, gdot_band = U/2b = 6.25 1/s, so xi ~ 2 (ell/b)^2 x 4 = 0.5
+  // at the centre; 1.75 b out, gdot = 1.4 1/s and xi ~ 4 (ell/b)^2 x 0.9 = 0.22 (the tail starts);
+  // at 3.5 b, 0.004. The grid (hl = b/2) lowers the peaks; 0.05 sits between band and far field.
+  EXPECT_NEAR(flagged->mean_rate(), U / 0.32, 0.2 * U / 0.32);
+  EXPECT_GT(centre, 0.2);
+  const double tail = std::max(xi_at(*flagged, z0 - 7.5 * kHl), xi_at(*flagged, z0 + 6.5 * kHl));
+  EXPECT_LT(tail, 0.02);
+  std::printf("band: xi %.4f at 3.5 b\n", tail);
+  const double in_band[3] = {0.05, 0.05, z0 - 0.5 * kH};
+  EXPECT_EQ(flagged->label_at(in_band), mpm::Zone::discrete);
+  EXPECT_EQ(probe->label_at(in_band), mpm::Zone::continuum);
+  EXPECT_LT(far, centre);
+
+  auto plain = run(uniform, 0.05);
+  double worst = 0.0;
+  for (int k = 1; k < 15; ++k) worst = std::max(worst, xi_at(*plain, node_z(k)));
+  EXPECT_LT(worst, 1e-9);  // linear velocity: central and one-sided differences are exact
+  EXPECT_EQ(plain->label_at(in_band), mpm::Zone::continuum);
+}
+
+TEST(ZoneOracle, ParametersAreValidated) {
+  mpm::OracleParams p = params(0.08, 0.02);
+  p.half_thickness = 0.08;
+  EXPECT_THROW(p.validate(), mpm::ParameterError);
+  p = params(0.08, 0.02);
+  p.phi_threshold = 1.0;
+  EXPECT_THROW(p.validate(), mpm::ParameterError);
+  p = params(0.08, 0.02);
+  p.shear_threshold = 0.1;  // without grain_length and rate_floor
+  EXPECT_THROW(p.validate(), mpm::ParameterError);
+}
+
+}  // namespace
