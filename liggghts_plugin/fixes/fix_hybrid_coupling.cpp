@@ -59,22 +59,23 @@ struct NeighborExclusions : Neighbor {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-struct CellKey {
-  long i, j, k;
-  bool operator==(const CellKey &o) const { return i == o.i && j == o.j && k == o.k; }
-};
+using CellKey = FixHybridCoupling::CellKey;
 struct CellHash {
-  std::size_t operator()(const CellKey &c) const {
-    return static_cast<std::size_t>(c.i) * 73856093u ^ static_cast<std::size_t>(c.j) * 19349663u ^
-           static_cast<std::size_t>(c.k) * 83492791u;
-  }
+  std::size_t operator()(const CellKey &c) const { return mpm::CellIndexHash()(mpm::CellIndex{c.i, c.j, c.k}); }
 };
+
+CellKey cell_of(const double *x, const double *origin, double h) {
+  return CellKey{static_cast<long>(std::floor((x[0] - origin[0]) / h)),
+                 static_cast<long>(std::floor((x[1] - origin[1]) / h)),
+                 static_cast<long>(std::floor((x[2] - origin[2]) / h))};
+}
 
 // What the grains of one cell hand to the continuum in a conversion.
 struct CellBin {
   double mass = 0.0;
   double momentum[3] = {0, 0, 0};
   double stress_volume[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // share of the grains' stress x volume [Pa m^3]
+  double first_moment[3] = {0, 0, 0};  // sum of given mass x position: where the material is
   double share = 1.0;  // continuum share of the cell's material: 1 - w in a hybrid cell, 1 in a continuum one
 };
 
@@ -120,6 +121,7 @@ std::string FixHybridCoupling::who() const { return std::string("fix ") + id + "
 void FixHybridCoupling::parse(int narg, char **arg) {
   DeckArgs a(lmp, who(), narg, arg, 3);
   bool have_cell = false;
+  std::vector<std::string> oracle_keywords;
   twin_of_.assign(atom->ntypes + 1, 0);
   base_of_.assign(atom->ntypes + 1, 0);
   const int ntypes = atom->ntypes;
@@ -183,6 +185,35 @@ void FixHybridCoupling::parse(int narg, char **arg) {
       solver_params_.cfl = a.real(kw, 0, 1, true);
     } else if (kw == "local_damping") {
       solver_params_.local_damping = a.real(kw, 0, 1, false, true);
+    } else if (kw == "oracle") {
+      oracle_on_ = a.choice(kw, "none|distance") == 1;
+    } else if (kw == "packing") {
+      oracle_params_.phi_threshold = a.real(kw, 0, 1, true, true);
+      oracle_keywords.push_back(kw);
+    } else if (kw == "depth") {
+      oracle_params_.depth = a.real(kw, 0, 1e30, true);
+      oracle_keywords.push_back(kw);
+    } else if (kw == "half_thickness") {
+      oracle_params_.half_thickness = a.real(kw, 0, 1e30, true);
+      oracle_keywords.push_back(kw);
+    } else if (kw == "window") {
+      oracle_params_.window = a.real(kw, 0, 1e30, true);
+      oracle_keywords.push_back(kw);
+    } else if (kw == "refine") {
+      oracle_params_.refine = a.integer(kw, 1, 8);
+      oracle_keywords.push_back(kw);
+    } else if (kw == "walls") {
+      oracle_params_.walls_discrete = a.choice(kw, "continuum|discrete") == 1;
+      oracle_keywords.push_back(kw);
+    } else if (kw == "shear") {
+      oracle_params_.shear_threshold = a.real(kw, 0, 1e30, true);
+      oracle_keywords.push_back(kw);
+    } else if (kw == "shear_floor") {
+      oracle_params_.rate_floor = a.real(kw, 0, 1e30, true);
+      oracle_keywords.push_back(kw);
+    } else if (kw == "shear_length") {
+      oracle_params_.grain_length = a.real(kw, 0, 1e30, true);
+      oracle_keywords.push_back(kw);
     } else {
       a.unknown(kw);
     }
@@ -201,6 +232,27 @@ void FixHybridCoupling::parse(int narg, char **arg) {
     solver_params_.validate();
   } catch (const mpm::ParameterError &e) {
     a.fail(e.what());
+  }
+  if (!oracle_on_ && !oracle_keywords.empty())
+    a.fail("keyword '" + oracle_keywords.front() + "' needs 'oracle distance'");
+  if (oracle_on_) {
+    auto need = [&](double v, const char *kw, const char *what) {
+      if (v == 0.0) a.fail(std::string("'oracle distance' needs keyword '") + kw + "' (" + what + ")");
+    };
+    need(oracle_params_.depth, "depth", "coupling depth L below the dilute surface, length units");
+    need(oracle_params_.half_thickness, "half_thickness", "half thickness of the hybrid band, length units");
+    need(oracle_params_.window, "window", "side of the packing-fraction window, about 2 grain diameters");
+    if (oracle_params_.shear_threshold > 0.0) {
+      need(oracle_params_.rate_floor, "shear_floor", "smallest strain rate that counts, 1/time units");
+      need(oracle_params_.grain_length, "shear_length", "grain diameter of the localization number");
+    }
+    oracle_params_.h = solver_params_.h;
+    for (int d = 0; d < 3; ++d) oracle_params_.origin[d] = solver_params_.origin[d];
+    try {
+      oracle_params_.validate();
+    } catch (const mpm::ParameterError &e) {
+      a.fail(std::string("oracle: ") + e.what());
+    }
   }
   if (every_ > 0 && distribution_id_.empty())
     a.fail("keyword 'every' value '" + std::to_string(every_) +
@@ -249,6 +301,15 @@ void FixHybridCoupling::init() {
     deck_error(lmp, who(), "keyword 'cell' value '" + v.str() + "': " + e.what());
   }
   build_walls();
+  if (oracle_on_ && !oracle_) {
+    try {
+      oracle_ = std::make_unique<mpm::ZoneOracle>(oracle_params_, host_decomposition());
+    } catch (const mpm::DomainError &e) {
+      std::ostringstream v;
+      v << solver_params_.h;
+      deck_error(lmp, who(), "keyword 'cell' value '" + v.str() + "': " + e.what());
+    }
+  }
 
   stress_ = modify->find_compute_id(stress_id_.c_str());
   // The setup step's contact stress is needed when a conversion comes right after it.
@@ -504,6 +565,7 @@ void FixHybridCoupling::check_time_step() {
 void FixHybridCoupling::setup(int) {
   solver_->set_decomposition(host_decomposition());
   coupling_->set_decomposition(host_decomposition());
+  if (oracle_) oracle_->set_decomposition(host_decomposition());
   refresh_zone_output();
   check_time_step();
   // Group membership of each DEM type's grains (integrator, gravity, walls), for grains made later.
@@ -536,6 +598,7 @@ void FixHybridCoupling::pre_neighbor() {
   // Shrink-wrapped boxes change the subdomains at re-neighbouring; the grid follows.
   solver_->set_decomposition(host_decomposition());
   coupling_->set_decomposition(host_decomposition());
+  if (oracle_) oracle_->set_decomposition(host_decomposition());
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -640,17 +703,80 @@ void FixHybridCoupling::mpm_grid_to_particles_and_advect() {
 // ------------------------------------------------------------------------------------------------
 // Zones and conversions
 
+// Pins override the oracle. A cell the oracle would make continuum next to a cell pinned discrete is
+// hybrid instead, so that continuum and grains always meet in a hybrid band (the oracle's own labels
+// are graded: distances of neighbouring cells differ by less than 2 half_thickness + a cell).
 FixHybridCoupling::Label FixHybridCoupling::label_at(const double *x) const {
   const double h = solver_params_.h;
-  double c[3];
-  for (int d = 0; d < 3; ++d) {
-    const double o = solver_params_.origin[d];
-    c[d] = o + (std::floor((x[d] - o) / h) + 0.5) * h;
-  }
+  const double *o = solver_params_.origin;
+  const CellKey key = cell_of(x, o, h);
+  auto cached = label_cache_.find(key);
+  if (cached != label_cache_.end()) return cached->second;
+  auto pinned = [&](long i, long j, long k, Label &out) {
+    const double c[3] = {o[0] + (i + 0.5) * h, o[1] + (j + 0.5) * h, o[2] + (k + 0.5) * h};
+    bool any = false;
+    for (const Pin &p : pins_)
+      if (domain->regions[p.region]->match(c[0], c[1], c[2])) {
+        out = p.label;
+        any = true;
+      }
+    return any;
+  };
   Label label = kDiscrete;
-  for (const Pin &p : pins_)
-    if (domain->regions[p.region]->match(c[0], c[1], c[2])) label = p.label;
+  if (!pinned(key.i, key.j, key.k, label) && oracle_) {
+    label = static_cast<Label>(oracle_->label(mpm::CellIndex{key.i, key.j, key.k}));
+    for (long a = -1; a <= 1 && label == kContinuum; ++a)
+      for (long b = -1; b <= 1 && label == kContinuum; ++b)
+        for (long c = -1; c <= 1 && label == kContinuum; ++c) {
+          Label nb = kHybrid;
+          if ((a || b || c) && pinned(key.i + a, key.j + b, key.k + c, nb) && nb == kDiscrete) label = kHybrid;
+        }
+  }
+  label_cache_.emplace(key, label);
   return label;
+}
+
+// The oracle reads every local grain (volume from its radius, mass in the discrete system) and point.
+void FixHybridCoupling::run_oracle() {
+  collect_elements();
+  std::vector<int> grains;
+  grain_volume_.clear();
+  for (int i = 0; i < atom->nlocal; ++i) {
+    const int t = atom->type[i];
+    if (t == point_type_ || !(twin_of_[t] || base_of_[t])) continue;
+    grains.push_back(i);
+    const double r = atom->radius[i];
+    grain_volume_.push_back(4.0 / 3.0 * M_PI * r * r * r);
+  }
+  mpm::OracleInput in;
+  in.grains = grains.size();
+  in.grain_x = mpm::Vec3View(atom->x[0], 3, grains.data());
+  in.grain_v = mpm::Vec3View(atom->v[0], 3, grains.data());
+  in.grain_mass = mpm::ScalarView(atom->rmass, 1, grains.data());
+  in.grain_volume = mpm::ScalarView(grain_volume_.data());
+  in.points = point_index_.size();
+  in.point_x = mpm::Vec3View(atom->x[0], 3, point_index_.data());
+  in.point_v = mpm::Vec3View(atom->v[0], 3, point_index_.data());
+  in.point_mass = mpm::ScalarView(atom->rmass, 1, point_index_.data());
+  std::function<double(const double *)> wall_distance;
+  if (!solver_->walls().empty())
+    wall_distance = [this](const double *x) {
+      const Eigen::Vector3d p(x[0], x[1], x[2]);
+      double nearest = 1e300;
+      for (const mpm::Wall &wall : solver_->walls()) {
+        Eigen::Vector3d normal;
+        nearest = std::min(nearest, wall.distance(p, solver_->time(), normal));
+      }
+      return nearest;
+    };
+  try {
+    oracle_->update(in, wall_distance);
+  } catch (const mpm::DomainError &e) {
+    deck_error_one(lmp, who(), e.what());
+  }
+  const std::array<long, 3> mine = oracle_->owned_counts();
+  const double local[3] = {double(mine[0]), double(mine[1]), double(mine[2])};
+  MPI_Allreduce(local, cells_by_label_, 3, MPI_DOUBLE, MPI_SUM, world);
 }
 
 double FixHybridCoupling::full_grain_mass(int i) const {
@@ -660,7 +786,10 @@ double FixHybridCoupling::full_grain_mass(int i) const {
 
 void FixHybridCoupling::pre_exchange() {
   if (next_conversion_ < 0 || update->ntimestep != next_conversion_) return;
+  const Clock::time_point t0 = Clock::now();
+  if (oracle_) run_oracle();
   convert_by_labels();
+  conversion_seconds_ += seconds_since(t0);
   conversion_pending_ = false;
   schedule_next_conversion();
 }
@@ -691,11 +820,6 @@ void FixHybridCoupling::stash_contact_stress() {
 }
 
 namespace {
-CellKey cell_of(const double *x, const double *origin, double h) {
-  return CellKey{static_cast<long>(std::floor((x[0] - origin[0]) / h)),
-                 static_cast<long>(std::floor((x[1] - origin[1]) / h)),
-                 static_cast<long>(std::floor((x[2] - origin[2]) / h))};
-}
 
 // What the material points of a discrete cell hand back to grains.
 struct EnrichmentPool {
@@ -745,6 +869,7 @@ class GrainHash {
 //   points' mean velocity. What is less than the next grain's mass stays on one point of the cell.
 void FixHybridCoupling::convert_by_labels() {
   for (Pin &p : pins_) domain->regions[p.region]->prematch();
+  label_cache_.clear();
   const double h = solver_params_.h, w = hybrid_weight_;
   const double *origin = solver_params_.origin;
   const double rho_c = material_->params().density;
@@ -788,7 +913,10 @@ void FixHybridCoupling::convert_by_labels() {
     CellBin &b = bins[key];
     b.share = label == kContinuum ? 1.0 : 1.0 - w;
     b.mass += give;
-    for (int d = 0; d < 3; ++d) b.momentum[d] += give * atom->v[i][d];
+    for (int d = 0; d < 3; ++d) {
+      b.momentum[d] += give * atom->v[i][d];
+      b.first_moment[d] += give * atom->x[i][d];
+    }
     // The continuum takes the same share of the grain's stress x volume (its stress/atom value) as of its
     // mass: give/current of what it carried when measured (a twin's contact forces are weighted).
     for (int e = 0; e < 9; ++e) b.stress_volume[e] += give / current * state_[i][kTau + e];
@@ -863,8 +991,8 @@ void FixHybridCoupling::convert_by_labels() {
           for (int d = 0; d < 3; ++d) mine = mine && x[d] >= domain->sublo[d] && x[d] < domain->subhi[d];
           if (mine) inside.push_back(x);
         }
-    if (sites.empty())  // every sub-cell centre is behind a wall: the grains' mass still needs a home
-      sites.push_back({origin[0] + (c.i + 0.5) * h, origin[1] + (c.j + 0.5) * h, origin[2] + (c.k + 0.5) * h});
+    if (sites.empty())  // every sub-cell centre is behind a wall: one point where the grains' mass was
+      sites.push_back({b.first_moment[0] / b.mass, b.first_moment[1] / b.mass, b.first_moment[2] / b.mass});
     const auto &use = inside.empty() ? sites : inside;
     const double m = b.mass / use.size();
     // Cauchy stress of the material the grains leave behind, over the volume it fills as continuum.
@@ -1152,7 +1280,7 @@ void FixHybridCoupling::restart(char *buf) {
   conversions_total_ = static_cast<long>(list[2]);
 }
 
-// Global diagnostics for thermo_style: f_ID[1..24] (doc/fix_hybrid_coupling.md).
+// Global diagnostics for thermo_style: f_ID[1..28] (doc/fix_hybrid_coupling.md).
 double FixHybridCoupling::compute_vector(int n) {
   // thermo asks for the entries one by one: reduce once per step.
   if (vector_step_ == update->ntimestep) return vector_cache_[n];
@@ -1186,6 +1314,8 @@ double FixHybridCoupling::compute_vector(int n) {
   sums[23] = last_conversion_[4];
   MPI_Allreduce(&mpm_seconds_, &sums[13], 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(&coupling_seconds_, &sums[20], 1, MPI_DOUBLE, MPI_MAX, world);
+  for (int k = 0; k < 3; ++k) sums[24 + k] = cells_by_label_[k];
+  MPI_Allreduce(&conversion_seconds_, &sums[27], 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(wall_force_, &sums[14], 3, MPI_DOUBLE, MPI_SUM, world);
   for (int d = 0; d < 3; ++d) sums[17 + d] = sums[4] > 0 ? sums[17 + d] / sums[4] : 0.0;  // hybrid band's centre
   std::memcpy(vector_cache_, sums, sizeof sums);

@@ -10,11 +10,13 @@
 
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "fix.h"
 #include "lmptype.h"
 #include "mpm/coupling.h"
+#include "mpm/oracle.h"
 #include "mpm/solver.h"
 
 namespace LAMMPS_NS {
@@ -29,13 +31,17 @@ class FixMpmMaterial;
 
 class FixHybridCoupling : public LAMMPS_NS::Fix {
  public:
+  struct CellKey {
+    long i, j, k;
+    bool operator==(const CellKey &o) const { return i == o.i && j == o.j && k == o.k; }
+  };
   enum Label { kDiscrete = 0, kHybrid = 1, kContinuum = 2 };
   /// Per-atom doubles: F (9), C (9), tau (9), hardening q, volume correction, reference volume, continuum
   /// share w_c. Grains use the tau slots to carry their contact stress into a conversion.
   static constexpr int kState = 31;
   static constexpr int kF = 0, kC = 9, kTau = 18, kQ = 27, kVc = 28, kVol0 = 29, kShare = 30;
   /// compute_vector entries (doc/fix_hybrid_coupling.md lists them).
-  static constexpr int kVectorSize = 24;
+  static constexpr int kVectorSize = 28;
 
   FixHybridCoupling(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
   ~FixHybridCoupling() override;
@@ -68,7 +74,9 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   int max_type() override;
   double memory_usage() override;
 
-  /// Label of the grid cell holding x: the last pin whose region contains the cell centre, else discrete.
+  /// Label of the grid cell holding x: the last pin whose region contains the cell centre, else the
+  /// oracle's label from the last conversion (keyword 'oracle'; hybrid where that is continuum next to a
+  /// cell pinned discrete), else discrete. Cached per cell for one conversion.
   Label label_at(const double *x) const;
   int point_type() const { return point_type_; }
   bool is_twin(int type) const { return type >= 1 && type < static_cast<int>(base_of_.size()) && base_of_[type] > 0; }
@@ -103,6 +111,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   void read_distribution();
   void schedule_next_conversion();
   void stash_contact_stress();
+  void run_oracle();
   void convert_by_labels();
   int create_element(int type, const double *x, double radius, double density, double mass, const double *v,
                      int mask);
@@ -136,6 +145,8 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::unique_ptr<LAMMPS_NS::RanPark> random_;
   std::vector<int> grain_mask_;  // group bits of each DEM type's grains, for new grains
   bool origin_given_ = false;
+  bool oracle_on_ = false;
+  mpm::OracleParams oracle_params_;
   double point_radius_ = 0.0;
 
   // state
@@ -143,6 +154,12 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   double **zone_ = nullptr;  // per-atom output: role (0 discrete grain, 1 hybrid grain, 2 point), weight
   std::unique_ptr<mpm::Solver> solver_;
   std::unique_ptr<mpm::Coupling> coupling_;
+  std::unique_ptr<mpm::ZoneOracle> oracle_;  // kept across runs: its labels carry the hysteresis
+  std::vector<double> grain_volume_;
+  struct CellKeyHash {
+    std::size_t operator()(const CellKey &c) const { return mpm::CellIndexHash()(mpm::CellIndex{c.i, c.j, c.k}); }
+  };
+  mutable std::unordered_map<CellKey, Label, CellKeyHash> label_cache_;
   std::vector<int> point_index_, grain_index_;
   std::vector<unsigned char> candidate_, coupled_;
   LAMMPS_NS::Compute *stress_ = nullptr;
@@ -154,7 +171,8 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   // hybrid grains restored
   double last_conversion_[5] = {0, 0, 0, 0, 0};
   std::size_t coupled_last_ = 0, shared_nodes_last_ = 0;
-  double coupling_seconds_ = 0.0, mpm_seconds_ = 0.0;
+  double coupling_seconds_ = 0.0, mpm_seconds_ = 0.0, conversion_seconds_ = 0.0;
+  double cells_by_label_[3] = {0, 0, 0};  // all ranks, after the last oracle update
   double vector_cache_[kVectorSize] = {0};
   LAMMPS_NS::bigint vector_step_ = -1;
   double wall_force_[3] = {0, 0, 0};  // this rank's continuum push on the walls, last step [N]

@@ -28,6 +28,8 @@ enum Slot : int {
   kDistance = 15,  // distance to it at dense nodes (the cap where none is known); dilute nodes: 0
 };
 constexpr int kBinned = 6;
+// A level-set cell whose centre is nearer a wall than half its diagonal may be cut by it.
+constexpr double kWallReach = 0.8660254037844386;
 
 
 long floor_div(long a, long b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
@@ -55,8 +57,11 @@ double level_set_spacing_of(const OracleParams &p) {
   p.validate();
   return p.h / p.refine;
 }
+// Material points sit about h/ppc apart and drift: each marks the nodes within half a grid cell dense,
+// so that a continuum has no holes at any point spacing up to about h.
+int point_reach(const OracleParams &p) { return (p.refine + 1) / 2; }
 int ghost_width(const OracleParams &p, int window_nodes) {
-  return std::max(window_nodes + 1, p.refine);
+  return std::max({window_nodes + 1, point_reach(p) + 1, p.refine});
 }
 int half_window(const OracleParams &p, double hl) {
   // (2m + 1) hl closest to the requested side
@@ -123,7 +128,7 @@ std::array<long, 3> ZoneOracle::owned_counts() const {
 
 void ZoneOracle::update(const OracleInput &in, const std::function<double(const double *)> &wall_distance) {
   bin(in);
-  packing_and_velocity();
+  packing_and_velocity(wall_distance);
   if (params_.shear_threshold > 0.0) strain_rate_and_localization();
   interface_distance(wall_distance);
   label_cells();
@@ -150,8 +155,8 @@ void ZoneOracle::bin(const OracleInput &in) {
   exchange_.forward_copy_slots(grid_, 0, kBinned);
 }
 
-void ZoneOracle::packing_and_velocity() {
-  const int m = window_nodes_, reach = m + 1;
+void ZoneOracle::packing_and_velocity(const std::function<double(const double *)> &wall_distance) {
+  const int m = window_nodes_, mp = point_reach(params_), reach = std::max(m, mp) + 1;
   // Owned nodes within reach of a binned node exist from here on (collected first: touch() may grow
   // the block pool under for_each_node).
   std::vector<std::array<int, 3>> binned;
@@ -177,11 +182,20 @@ void ZoneOracle::packing_and_velocity() {
           const double *t = node_slots(*nb);
           volume += t[kVolume];
           mass += t[kMass];
-          points += t[kPoints];
           for (int d = 0; d < 3; ++d) momentum[d] += t[kMomentum + d];
+        }
+    for (int a = -mp; a <= mp && points == 0.0; ++a)
+      for (int c = -mp; c <= mp; ++c)
+        for (int e = -mp; e <= mp; ++e) {
+          const GridNode *nb = grid_.find(i + a, j + c, k + e);
+          if (nb) points += node_slots(*nb)[kPoints];
         }
     double *s = node_slots(n);
     s[kPhi] = points > 0.0 ? 1.0 : volume / window_volume;
+    if (wall_distance) {
+      const double x[3] = {ls_origin_[0] + i * hl_, ls_origin_[1] + j * hl_, ls_origin_[2] + k * hl_};
+      if (wall_distance(x) < kWallReach * hl_) s[kPhi] = 1.0;  // the wall's side of the material
+    }
     for (int d = 0; d < 3; ++d) s[kVelocity + d] = mass > 0.0 ? momentum[d] / mass : 0.0;
   });
   exchange_.forward_copy_slots(grid_, kPhi, 4);
@@ -278,6 +292,11 @@ void ZoneOracle::interface_distance(const std::function<double(const double *)> 
         const GridNode *nb = grid_.find(q[0], q[1], q[2]);
         const double phi_nb = nb ? node_slots(*nb)[kPhi] : 0.0;
         if (phi_nb >= phiT) continue;
+        if (wall_distance) {  // beyond a wall is not a free surface
+          double xq[3];
+          position(q[0], q[1], q[2], xq);
+          if (wall_distance(xq) < 0.0) continue;
+        }
         const double t = (s[kPhi] - phiT) / (s[kPhi] - phi_nb);
         if (t * hl_ < s[kDistance]) {
           s[kDistance] = t * hl_;
@@ -333,7 +352,7 @@ void ZoneOracle::interface_distance(const std::function<double(const double *)> 
   }
 
   // Walls as further interfaces: evaluated at every node held (owned or ghost) from the same function.
-  if (wall_distance)
+  if (wall_distance && params_.walls_discrete)
     grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
       double *s = node_slots(n);
       if (s[kPhi] < phiT) return;

@@ -44,6 +44,25 @@ CASES = {
                                      "not particledistribution/discrete"]),
     "overlap_out_of_range": ("pin band hybrid", "pin band hybrid overlap 0.7",
                              ["fix hyb", "keyword 'overlap' value '0.7' is outside"]),
+    "oracle_unknown": ("pin band hybrid", "pin band hybrid oracle fuzzy",
+                       ["fix hyb", "keyword 'oracle' value 'fuzzy' is not one of"]),
+    "oracle_keyword_without_oracle": ("pin band hybrid", "pin band hybrid depth 0.03",
+                                      ["fix hyb", "keyword 'depth' needs 'oracle distance'"]),
+    "oracle_without_depth": ("pin band hybrid", "pin band hybrid oracle distance half_thickness 0.01 window 0.006",
+                             ["fix hyb", "'oracle distance' needs keyword 'depth'"]),
+    "oracle_band_thicker_than_depth": ("pin band hybrid",
+                                       "pin band hybrid oracle distance depth 0.02 half_thickness 0.03 window 0.006",
+                                       ["fix hyb", "half_thickness = 0.03 is outside its allowed range (0, depth)"]),
+    "oracle_packing_out_of_range": ("pin band hybrid",
+                                    "pin band hybrid oracle distance depth 0.03 half_thickness 0.01 window 0.006 "
+                                    "packing 1.2", ["fix hyb", "keyword 'packing' value '1.2' is outside"]),
+    "oracle_bad_walls": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness 0.01 "
+                         "window 0.006 walls sticky", ["fix hyb", "keyword 'walls' value 'sticky' is not one of"]),
+    "oracle_shear_without_floor": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
+                                   "0.01 window 0.006 shear 0.1 shear_length 0.003",
+                                   ["fix hyb", "needs keyword 'shear_floor'"]),
+    "oracle_refine_out_of_range": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
+                                   "0.01 window 0.006 refine 0", ["fix hyb", "keyword 'refine' value '0' is outside"]),
     "time_step_above_limit": ("youngs 5e6", "youngs 5e12",
                               ["fix hyb hybrid/coupling", "exceeds the continuum's stable limit",
                                "keyword 'cell' value '0.01'"]),

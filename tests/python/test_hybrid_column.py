@@ -74,3 +74,37 @@ def test_cylinder_primitive_bounds_the_continuum(workdir, mode):
     masses = [r["mtot"] for r in table if "mtot" in r]
     assert max(masses) - min(masses) < 1e-10 * masses[0]
     assert s["points"] > 100
+
+
+def oracle_column(workdir, np):
+    s, table = column(workdir, "oracle", np)
+    return s, table
+
+
+def test_oracle_zones_hold_the_column(workdir):
+    """Zones from the distance oracle alone: discrete under the free surface, continuum at the bottom
+    (the floor and the side walls bound it: walls continuum), hybrid between. The static column keeps
+    its base reaction and mass through a conversion every 1000 steps."""
+    s, table = oracle_column(workdir, 2)
+    weight = s["mass"] * G
+    base = -(s["grain_floor"] + s["mpm_floor"])
+    assert abs(base - weight) / weight < 0.01, (base, weight)
+    masses = [r["mtot"] for r in table if "mtot" in r]
+    assert max(masses) - min(masses) < 1e-10 * masses[0]
+    # 4 x 4 columns of cells 0.01 m wide; the bed is 0.053 m high: continuum in the two bottom layers
+    # (deeper than L + delta = 0.025 m), discrete in the top two; the walls are no free surface.
+    assert s["cells_continuum"] >= 16, s
+    assert s["cells_hybrid"] >= 8, s
+    assert s["points"] > 100 and s["twins"] > 50
+    assert s["grain_floor"] == 0.0  # no grain touches the floor: the bottom layer is continuum
+    # A static column is re-labelled the same way: the last conversion moves (almost) nothing.
+    assert s["last_converted"] <= 5, s
+
+
+def test_oracle_column_on_one_rank_matches_two(workdir):
+    ref, _ = oracle_column(workdir, 2)
+    one, _ = oracle_column(workdir, 1)
+    # the settled packings differ by round-off; the labels from them agree within two cells of 112
+    for k in ("cells_discrete", "cells_hybrid", "cells_continuum"):
+        assert abs(one[k] - ref[k]) <= 2, (k, one[k], ref[k])
+    assert one["point_mass"] == pytest.approx(ref["point_mass"], rel=0.05)

@@ -203,6 +203,24 @@ TEST(ZoneOracle, MaterialPointsAreDense) {
   EXPECT_EQ(phi, 1.0);
   EXPECT_NEAR(dist, 0.08 + 0.02 + kHl, 1e-12);  // beyond the cap: no interface within L + delta
   EXPECT_EQ(oracle.label_at(x), mpm::Zone::continuum);
+
+  // Points 0.035 m apart (1.75 level-set cells, under one grid cell) still fill the slab without holes.
+  Elements sparse;
+  sparse.lattice(0.16, 0.16, 0.32, [](double, double, double z) { return z > 0.24; });
+  for (double a = 0.0175; a < 0.16; a += 0.035)
+    for (double b = 0.0175; b < 0.16; b += 0.035)
+      for (double c = 0.0175; c < 0.24; c += 0.035) sparse.point(a, b, c);
+  mpm::ZoneOracle sparse_oracle(params(0.08, 0.02), column_box());
+  auto in_sparse = sparse.input();
+  sparse_oracle.update(in_sparse);
+  int holes = 0;
+  for (int i = 0; i < 8; ++i)
+    for (int k = 0; k < 12; ++k) {
+      const double y[3] = {(i + 0.5) * kHl, 0.05, node_z(k)};
+      ASSERT_TRUE(sparse_oracle.sample(y, dist, phi, xi));
+      holes += phi < 1.0;
+    }
+  EXPECT_EQ(holes, 0);
 }
 
 TEST(ZoneOracle, WallsCountAsInterfacesWhenGiven) {
@@ -214,7 +232,9 @@ TEST(ZoneOracle, WallsCountAsInterfacesWhenGiven) {
   oracle.update(in);
   EXPECT_EQ(oracle.label_at(core), mpm::Zone::continuum);
   // a wall at x = 0 (periodic images aside): the core cell next to it is within L - delta of it
-  mpm::ZoneOracle with_wall(params(0.08, 0.02), column_box());
+  mpm::OracleParams p = params(0.08, 0.02);
+  p.walls_discrete = true;
+  mpm::ZoneOracle with_wall(p, column_box());
   with_wall.update(in, [](const double *x) { return x[0]; });
   with_wall.update(in, [](const double *x) { return x[0]; });
   EXPECT_EQ(with_wall.label_at(core), mpm::Zone::discrete);
@@ -222,6 +242,28 @@ TEST(ZoneOracle, WallsCountAsInterfacesWhenGiven) {
 
 // Oracle 2: v_x = U tanh((z - z0)/b) localizes shear in a band of a few b around z0. The normalized
 // Laplacian flags it; a uniform simple shear (gdot constant) flags nothing.
+// A floor under the slab at z = 0 (walls continuum): no interface there, so the depth counts from the top
+// only; the deepest cells touch the floor and are continuum.
+TEST(ZoneOracle, WallsAreNotAFreeSurface) {
+  Elements e;
+  e.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; });
+  mpm::ZoneOracle oracle(params(0.08, 0.02), column_box());
+  auto in = e.input();
+  auto floor = [](const double *x) { return x[2]; };
+  oracle.update(in, floor);
+  const double bottom[3] = {0.05, 0.05, node_z(0)}, deep[3] = {0.05, 0.05, node_z(10)};
+  double dist, phi, xi;
+  ASSERT_TRUE(oracle.sample(bottom, dist, phi, xi));
+  EXPECT_NEAR(dist, 0.08 + 0.02 + kHl, 1e-12);  // capped: the top is 0.31 m away
+  ASSERT_TRUE(oracle.sample(deep, dist, phi, xi));
+  EXPECT_NEAR(dist, 0.32 - node_z(10) - 0.0727 * kHl, 0.002 * kHl);
+  EXPECT_EQ(oracle.label_at(bottom), mpm::Zone::continuum);
+  // the same slab without the floor: discrete at the bottom
+  mpm::ZoneOracle open(params(0.08, 0.02), column_box());
+  open.update(in);
+  EXPECT_EQ(open.label_at(bottom), mpm::Zone::discrete);
+}
+
 TEST(ZoneOracle, ShearBandIsFlaggedAndUniformShearIsNot) {
   const double z0 = 0.16, b = 4 * kD, U = 0.5;
   auto band = [&](double z) { return U * std::tanh((z - z0) / b); };

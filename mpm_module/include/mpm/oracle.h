@@ -4,10 +4,14 @@
 /// Oracle 1, distance to the dilute surface. On a level-set grid `refine` times finer than the MPM grid
 /// (its nodes at the centres of the level-set cells, refine^3 of them in each MPM cell):
 ///   1. packing fraction phi = grain volume with centre in a cube of side `window` around the node, over
-///      the cube's volume; a node with a material point in that cube is dense (phi = 1);
+///      the cube's volume; a node within half a grid cell of a material point is dense (phi = 1): points
+///      are h/ppc apart and drift, and a continuum must not read as holes between them;
 ///   2. interface where phi crosses phi_T, located on grid edges by linear interpolation; distance d >= 0
 ///      at dense nodes by closest-point propagation (Jacobi sweeps, a ghost exchange each, enough sweeps
-///      to reach depth + half_thickness); dilute nodes have d = 0; optional walls as further interfaces;
+///      to reach depth + half_thickness); dilute nodes have d = 0. Walls (if a wall distance is given)
+///      are not a dilute surface: nodes within half a level-set diagonal of a wall, or behind it, are
+///      dense, and no interface lies on an edge towards a node behind a wall; with walls_discrete the
+///      wall is an interface of its own, d = min(d, wall distance);
 ///   3. an MPM cell is discrete if every node has d <= L - delta, continuum if every node has
 ///      d >= L + delta, hybrid otherwise (nodes that do not exist count as dilute);
 ///   4. a cell never goes straight between discrete and continuum: it spends one update as hybrid.
@@ -50,6 +54,7 @@ struct OracleParams {
   double shear_threshold = 0.0;  ///< xi above which a cell goes discrete; 0 switches oracle 2 off
   double grain_length = 0.0;     ///< ell [m]
   double rate_floor = 0.0;       ///< gdot_floor [1/s]
+  bool walls_discrete = false;   ///< grains along walls (else the continuum meets the walls)
   void validate() const;         ///< throws ParameterError naming the parameter
 };
 
@@ -81,7 +86,8 @@ class ZoneOracle {
   void set_decomposition(const Decomposition &dec);
 
   /// Collective. Recomputes the labels of every cell within this rank's box (its subdomain plus at least
-  /// one MPM cell). wall_distance, if given, is the distance from x to the nearest wall (walls discrete).
+  /// one MPM cell). wall_distance, if given, is the signed distance from x to the nearest wall (positive
+  /// on the material's side); the same function on every rank.
   void update(const OracleInput &in, const std::function<double(const double *)> &wall_distance = nullptr);
 
   /// Label of the MPM cell holding x from the last update; discrete where it has none.
@@ -101,7 +107,7 @@ class ZoneOracle {
 
  private:
   void bin(const OracleInput &in);
-  void packing_and_velocity();
+  void packing_and_velocity(const std::function<double(const double *)> &wall_distance);
   void strain_rate_and_localization();
   void interface_distance(const std::function<double(const double *)> &wall_distance);
   void label_cells();
