@@ -3,8 +3,9 @@
 as a hybrid DEM-MPM run.
 
 Plain DEM runs on Debian's stock `liggghts` (the reference every hybrid result is judged against); the
-hybrid runs the same deck with -var hybrid 1 on liggghts-hybrid (pinned zones: input_scripts/silo/
-silo_hybrid.in). Prints both steady discharge rates, the Beverloo estimate and both wall times; writes
+hybrid runs the same deck with -var hybrid 1 -var adaptive 1 on liggghts-hybrid (zones from the
+distance oracle, the orifice pinned discrete: input_scripts/silo/silo_hybrid.in; --zones pinned for the
+hand-drawn layout). Prints both steady discharge rates, the Beverloo estimate and both wall times; writes
 results/silo_summary.json and results/silo_mass.png.
 """
 from __future__ import annotations
@@ -32,6 +33,7 @@ def main() -> int:
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="override a deck variable (e.g. --var D0 0.018); repeatable")
     ap.add_argument("--dem-only", action="store_true", help="skip the hybrid run")
+    ap.add_argument("--zones", choices=["adaptive", "pinned"], default="adaptive", help="hybrid zones (default adaptive)")
     args = ap.parse_args()
 
     out = args.results
@@ -54,12 +56,13 @@ def main() -> int:
         exe = "liggghts-hybrid"
         print(f"silo demo: hybrid DEM-MPM on liggghts-hybrid, np {args.np} (runs in {out / 'hybrid'}) ...",
               flush=True)
-        hyb, _ = run_silo("hybrid", out / "hybrid", exe=exe, np_=args.np, variables={**variables, "hybrid": 1})
+        hyb, _ = run_silo("hybrid", out / "hybrid", exe=exe, np_=args.np,
+                          variables={**variables, "hybrid": 1, "adaptive": int(args.zones == "adaptive")})
         err = hyb.rate_kg_s / dem.rate_kg_s - 1.0
         print(f"  hybrid discharge rate  {hyb.rate_kg_s:.4f} +- {hyb.rate_err_kg_s:.4f} kg/s "
               f"(t = {hyb.window_s[0]:.2f}-{hyb.window_s[1]:.2f} s); hybrid/DEM - 1 = {100 * err:+.1f} %")
         print(f"  hybrid wall time       {hyb.wall_s:.1f} s total, {hyb.wall_discharge_s:.1f} s of it discharging; "
-              f"DEM/hybrid discharge wall time = {dem.wall_discharge_s / hyb.wall_discharge_s:.2f}")
+              f"speed-up (DEM/hybrid discharge wall time) = {dem.wall_discharge_s / hyb.wall_discharge_s:.2f}")
         print(f"  hybrid mass balance    filled - left - discharged = {hyb.mass_lost_kg:.2e} kg")
 
     summary = {
@@ -71,6 +74,8 @@ def main() -> int:
         "hybrid_rate_err_kg_s": hyb.rate_err_kg_s if hyb else None,
         "hybrid_wall_s": hyb.wall_s if hyb else None,
         "hybrid_wall_discharge_s": hyb.wall_discharge_s if hyb else None,
+        "hybrid_zones": args.zones if hyb else None,
+        "speedup": dem.wall_discharge_s / hyb.wall_discharge_s if hyb else None,
         "beverloo_rate_kg_s": dem.beverloo_kg_s,
         "beverloo": {"C": BEVERLOO_C, "k": BEVERLOO_K, "rho_b_kg_m3": dem.rho_b},
         "natoms": dem.natoms,

@@ -109,6 +109,8 @@ int wrap_shift(const Decomposition &dec, const SparseGrid &g, int d, int side) {
 template <class Take, class Add>
 void GridExchange::reverse_sweeps(SparseGrid &g, int record, Take &&take, Add &&add) {
   for (int d = 0; d < 3; ++d) {
+    // A rank alone along a non-periodic axis owns its whole box along it: no slab, nothing to send.
+    if (dec_.neighbor[d][0] == MPI_PROC_NULL && dec_.neighbor[d][1] == MPI_PROC_NULL) continue;
     for (int side = 0; side < 2; ++side) {
       const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
       send_.clear();
@@ -143,6 +145,7 @@ template <class Put, class Get>
 void GridExchange::forward_sweeps(SparseGrid &g, int record, Put &&put, Get &&get) {
   const int w = g.ghost_nodes();
   for (int d = 2; d >= 0; --d) {
+    if (dec_.neighbor[d][0] == MPI_PROC_NULL && dec_.neighbor[d][1] == MPI_PROC_NULL) continue;
     for (int side = 0; side < 2; ++side) {
       const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
       send_.clear();

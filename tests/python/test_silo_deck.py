@@ -72,3 +72,20 @@ def test_tiny_hybrid_silo_discharges_and_conserves_mass(tmp_path, ranks):
 def np_load(path):
     data = np.loadtxt(path, comments="#", ndmin=2)
     return data[:, 0], data[:, 1], data[:, 2]
+
+
+# The adaptive variant of the tiny silo: zones from the distance oracle (discrete within 2 d of the
+# free surface, continuum deeper than 4 d), the orifice pinned discrete up to zdisc.
+TINY_ADAPTIVE = {**TINY_HYBRID, "adaptive": 1, "depth": 0.009, "halfband": 0.003, "window": 0.009}
+
+
+def test_tiny_adaptive_silo_has_all_zones_and_conserves_mass(tmp_path):
+    log = run_tiny(HYBRID, 2, tmp_path, TINY_ADAPTIVE)
+    s = parse_summary(log, "SILO_SUMMARY")
+    h = parse_summary(log, "SILO_HYBRID_SUMMARY")
+    assert h["points"] > 20 and h["hybrid_grains"] > 20 and h["grains"] > 100, h
+    assert s["discharged_mass"] > 0
+    largest = 2500 * 4 / 3 * np.pi * (0.55 * 0.003) ** 3
+    assert -2 * largest <= s["mass_lost"] <= 1e-12 * s["mass_filled"]
+    # the oracle and the conversions are timed apart from the coupled step
+    assert h["conversion_seconds"] > 0

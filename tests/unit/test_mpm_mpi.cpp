@@ -51,9 +51,6 @@ ColumnRun run_column(MPI_Comm comm, const int procgrid[3], int steps) {
     r.migrated += sent;
   }
   // Gather id, x, v to rank 0 (test-sized data only).
-  int rank, size;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
   std::vector<double> local;
   auto p = store.views();
   for (std::size_t i = 0; i < store.size(); ++i) {
@@ -61,19 +58,7 @@ ColumnRun run_column(MPI_Comm comm, const int procgrid[3], int steps) {
     local.insert(local.end(), p.x[i], p.x[i] + 3);
     local.insert(local.end(), p.v[i], p.v[i] + 3);
   }
-  int n = static_cast<int>(local.size());
-  std::vector<int> counts(size), displs(size);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-  std::vector<double> all;
-  if (rank == 0) {
-    int tot = 0;
-    for (int q = 0; q < size; ++q) {
-      displs[q] = tot;
-      tot += counts[q];
-    }
-    all.resize(tot);
-  }
-  MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, comm);
+  const std::vector<double> all = test_fixtures::gather_to_root(comm, local);
   for (std::size_t k = 0; k < all.size(); k += 7)
     r.state[static_cast<long>(all[k])] = {all[k + 1], all[k + 2], all[k + 3], all[k + 4], all[k + 5], all[k + 6]};
   unsigned long mig = r.migrated, tot_mig = 0;

@@ -10,6 +10,7 @@
 
 #include "mpm/errors.h"
 #include "mpm/oracle.h"
+#include "unit_fixtures.h"
 
 namespace {
 
@@ -18,9 +19,7 @@ constexpr double kH = 0.04;   // MPM cell (4 d)
 constexpr double kHl = 0.02;  // level-set spacing (refine 2)
 
 // Grains on a simple cubic lattice of spacing d (packing pi/6), sites at (a + 1/2) d.
-struct Elements {
-  std::vector<double> x, v, m, vol;
-  std::vector<double> px, pv, pm;
+struct Elements : test_fixtures::OracleElements {
   void grain(double a, double b, double c, const double *vel = nullptr) {
     x.insert(x.end(), {a, b, c});
     v.insert(v.end(), {vel ? vel[0] : 0.0, vel ? vel[1] : 0.0, vel ? vel[2] : 0.0});
@@ -41,19 +40,6 @@ struct Elements {
             const double vel[3] = {vx ? vx(c) : 0.0, 0.0, 0.0};
             grain(a, b, c, vel);
           }
-  }
-  mpm::OracleInput input() {
-    mpm::OracleInput in;
-    in.grains = m.size();
-    in.grain_x = mpm::Vec3View(x.data());
-    in.grain_v = mpm::Vec3View(v.data());
-    in.grain_mass = mpm::ScalarView(m.data());
-    in.grain_volume = mpm::ScalarView(vol.data());
-    in.points = pm.size();
-    in.point_x = mpm::Vec3View(px.data());
-    in.point_v = mpm::Vec3View(pv.data());
-    in.point_mass = mpm::ScalarView(pm.data());
-    return in;
   }
 };
 

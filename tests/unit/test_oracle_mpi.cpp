@@ -11,27 +11,13 @@
 #include <vector>
 
 #include "mpm/oracle.h"
+#include "unit_fixtures.h"
 
 namespace {
 
 constexpr double kD = 0.01;
 
-struct Scene {
-  std::vector<double> x, v, m, vol, px, pv, pm;
-  mpm::OracleInput input() {
-    mpm::OracleInput in;
-    in.grains = m.size();
-    in.grain_x = mpm::Vec3View(x.data());
-    in.grain_v = mpm::Vec3View(v.data());
-    in.grain_mass = mpm::ScalarView(m.data());
-    in.grain_volume = mpm::ScalarView(vol.data());
-    in.points = pm.size();
-    in.point_x = mpm::Vec3View(px.data());
-    in.point_v = mpm::Vec3View(pv.data());
-    in.point_mass = mpm::ScalarView(pm.data());
-    return in;
-  }
-};
+using Scene = test_fixtures::OracleElements;
 
 // Grains under the slope z < top - 0.3 x, sheared about z = 0.26; points in a block of the core. Only
 // the elements inside [lo, hi) are kept: each rank holds its own.
@@ -91,19 +77,7 @@ Labels run(MPI_Comm comm, const int procgrid[3]) {
     }
     if (owned) local.insert(local.end(), {c[0], c[1], c[2], static_cast<long>(kv.second)});
   }
-  int rank, size;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
-  int n = static_cast<int>(local.size());
-  std::vector<int> counts(size), displs(size);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-  std::vector<long> all;
-  if (rank == 0) {
-    int tot = 0;
-    for (int q = 0; q < size; ++q) displs[q] = tot, tot += counts[q];
-    all.resize(tot);
-  }
-  MPI_Gatherv(local.data(), n, MPI_LONG, all.data(), counts.data(), displs.data(), MPI_LONG, 0, comm);
+  const std::vector<long> all = test_fixtures::gather_to_root(comm, local);
   Labels out;
   for (std::size_t k = 0; k < all.size(); k += 4) out[std::make_tuple(all[k], all[k + 1], all[k + 2])] = int(all[k + 3]);
   return out;

@@ -1,0 +1,118 @@
+#!/usr/bin/python3
+"""Validation (a): the adaptive hybrid silo against plain DEM at three orifice sizes, two seeds each.
+
+For each (D0/d, seed) the silo deck runs as plain DEM on stock liggghts (reused from the DEM sweep of
+validation/silo when its run is there, the same deck and executable) and as the adaptive hybrid
+(-var hybrid 1 -var adaptive 1) on liggghts-hybrid, np 2. Compared: the steady rate (slope over 20-80 %
+of the discharged mass) and the discharged-mass curve, max |m_H(t) - m_D(t)| / m_D(t) over the times
+where the DEM has discharged at least 10 % of its final mass (before that the curves are a few grains).
+Writes results/validation/hybrid_silo/validation.json and validation/hybrid_silo/silo_hybrid_vs_dem.png.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "python"))
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from liggghts_hybrid.silo import discharge_rate  # noqa: E402
+from liggghts_hybrid.silo_jobs import read_massflow, run_silo  # noqa: E402
+
+D = 0.003
+SEEDS = (32452843, 15485863)
+RATIOS = (7, 9, 12)
+CURVE_FROM = 0.10  # of the DEM's final discharged mass
+
+
+def curve_error(dem_dir: Path, hyb_dir: Path) -> float:
+    td, md = read_massflow(dem_dir / "massflow.txt")
+    th, mh = read_massflow(hyb_dir / "massflow.txt")
+    t_end = min(td[-1], th[-1])
+    sel = (td <= t_end) & (md >= CURVE_FROM * md[-1])
+    mh_at = np.interp(td[sel], th, mh)
+    return float(np.max(np.abs(mh_at - md[sel]) / md[sel]))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=REPO / "results" / "validation" / "hybrid_silo")
+    ap.add_argument("--dem-sweep", type=Path, default=REPO / "results" / "validation" / "silo")
+    ap.add_argument("--np", type=int, default=2)
+    ap.add_argument("--tdischarge", type=float, default=0.7)
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    db = args.out / "validation.json"
+    rows = json.loads(db.read_text()) if db.exists() else {}
+    for ratio in RATIOS:
+        for seed in SEEDS:
+            key = f"D0_{ratio}d_seed{seed}"
+            if key in rows:
+                continue
+            variables = {"D0": ratio * D, "dmean": D, "seed": seed, "tdischarge": args.tdischarge}
+            dem_dir = args.dem_sweep / key
+            if (dem_dir / "massflow.txt").exists():
+                t, m = read_massflow(dem_dir / "massflow.txt")
+                fit = discharge_rate(t, m)
+                dem = {"rate_kg_s": fit.rate, "rate_err_kg_s": fit.stderr, "workdir": str(dem_dir)}
+            else:
+                print(f"running DEM {key} ...", flush=True)
+                dem_dir = args.out / f"{key}_dem"
+                res, _ = run_silo(key, dem_dir, exe="liggghts", np_=args.np, variables=variables)
+                dem = {"rate_kg_s": res.rate_kg_s, "rate_err_kg_s": res.rate_err_kg_s, "workdir": str(dem_dir)}
+            print(f"running hybrid {key} ...", flush=True)
+            hyb_dir = args.out / f"{key}_hybrid"
+            hyb, _ = run_silo(key, hyb_dir, exe="liggghts-hybrid", np_=args.np,
+                              variables={**variables, "hybrid": 1, "adaptive": 1})
+            rows[key] = {"ratio": ratio, "seed": seed, "dem": dem, "hybrid": hyb.as_dict(),
+                         "rate_error": hyb.rate_kg_s / dem["rate_kg_s"] - 1.0,
+                         "curve_error": curve_error(dem_dir, hyb_dir)}
+            db.write_text(json.dumps(rows, indent=2) + "\n")
+            r = rows[key]
+            print(f"  DEM {dem['rate_kg_s']:.4f} hybrid {hyb.rate_kg_s:.4f} kg/s ({100 * r['rate_error']:+.1f} %), "
+                  f"curve {100 * r['curve_error']:.1f} %", flush=True)
+
+    print("| D0/d | seed | W DEM [kg/s] | W hybrid [kg/s] | rate error | max curve error (m_D >= 10 %) |")
+    print("|---|---|---|---|---|---|")
+    for key, r in sorted(rows.items(), key=lambda kv: (kv[1]["ratio"], kv[1]["seed"])):
+        print(f"| {r['ratio']} | {r['seed']} | {r['dem']['rate_kg_s']:.4f} +- {r['dem']['rate_err_kg_s']:.4f} | "
+              f"{r['hybrid']['rate_kg_s']:.4f} +- {r['hybrid']['rate_err_kg_s']:.4f} | "
+              f"{100 * r['rate_error']:+.1f} % | {100 * r['curve_error']:.1f} % |")
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    colours = {7: "tab:blue", 9: "tab:orange", 12: "tab:green"}
+    for key, r in rows.items():
+        c = colours.get(r["ratio"], "k")
+        td, md = read_massflow(Path(r["dem"]["workdir"]) / "massflow.txt")
+        th, mh = read_massflow(Path(r["hybrid"]["workdir"]) / "massflow.txt")
+        ls = "-" if r["seed"] == SEEDS[0] else ":"
+        axes[0].plot(td, md, color=c, ls=ls, lw=1.5, label=f"DEM D0={r['ratio']}d seed {r['seed']}")
+        axes[0].plot(th, mh, color=c, ls=ls, lw=0.8, marker=".", ms=2, label=f"hybrid D0={r['ratio']}d")
+        axes[1].errorbar(r["ratio"] + (0.1 if r["seed"] == SEEDS[1] else -0.1), 100 * r["rate_error"],
+                         yerr=100 * r["hybrid"]["rate_err_kg_s"] / r["dem"]["rate_kg_s"], fmt="o", color=c)
+    axes[0].set_xlabel("time since opening [s]")
+    axes[0].set_ylabel("discharged mass [kg]")
+    axes[0].legend(fontsize=6)
+    axes[1].axhspan(-5, 5, color="0.9", label="target +-5 %")
+    axes[1].axhline(0, color="k", lw=0.5)
+    axes[1].set_xlabel("D0 / d")
+    axes[1].set_ylabel("hybrid / DEM rate - 1 [%]")
+    axes[1].legend(fontsize=7)
+    fig.suptitle("Adaptive hybrid silo against plain DEM (30 614 grains, np 2)", fontsize=10)
+    fig.tight_layout()
+    png = REPO / "validation" / "hybrid_silo" / "silo_hybrid_vs_dem.png"
+    fig.savefig(png, dpi=130)
+    print(f"wrote {png}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
