@@ -31,6 +31,12 @@ struct Elements : test_fixtures::OracleElements {
     pv.insert(pv.end(), {0.0, 0.0, 0.0});
     pm.push_back(1e-3);
   }
+  /// Points of spacing s at (a + 1/2) s over the column's cross-section, up to z1.
+  void point_lattice(double s, double z1) {
+    for (double a = 0.5 * s; a < 0.16; a += s)
+      for (double b = 0.5 * s; b < 0.16; b += s)
+        for (double c = 0.5 * s; c < z1; c += s) point(a, b, c);
+  }
   void lattice(double x1, double y1, double z1, const std::function<bool(double, double, double)> &inside,
                const std::function<double(double)> &vx = nullptr) {
     for (double a = 0.5 * kD; a < x1; a += kD)
@@ -177,9 +183,7 @@ TEST(ZoneOracle, MaterialPointsAreDense) {
   // so the depth is measured from the grains' top only.
   Elements e;
   e.lattice(0.16, 0.16, 0.32, [](double, double, double z) { return z > 0.24; });
-  for (double a = 0.005; a < 0.16; a += 0.01)
-    for (double b = 0.005; b < 0.16; b += 0.01)
-      for (double c = 0.005; c < 0.24; c += 0.01) e.point(a, b, c);
+  e.point_lattice(0.01, 0.24);
   mpm::ZoneOracle oracle(params(0.08, 0.02), column_box());
   auto in = e.input();
   oracle.update(in);
@@ -193,9 +197,7 @@ TEST(ZoneOracle, MaterialPointsAreDense) {
   // Points 0.035 m apart (1.75 level-set cells, under one grid cell) still fill the slab without holes.
   Elements sparse;
   sparse.lattice(0.16, 0.16, 0.32, [](double, double, double z) { return z > 0.24; });
-  for (double a = 0.0175; a < 0.16; a += 0.035)
-    for (double b = 0.0175; b < 0.16; b += 0.035)
-      for (double c = 0.0175; c < 0.24; c += 0.035) sparse.point(a, b, c);
+  sparse.point_lattice(0.035, 0.24);
   mpm::ZoneOracle sparse_oracle(params(0.08, 0.02), column_box());
   auto in_sparse = sparse.input();
   sparse_oracle.update(in_sparse);
