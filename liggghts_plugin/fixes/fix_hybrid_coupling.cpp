@@ -122,6 +122,11 @@ void FixHybridCoupling::parse(int narg, char **arg) {
   DeckArgs a(lmp, who(), narg, arg, 3);
   bool have_cell = false;
   std::vector<std::string> oracle_keywords;
+  // the oracle's positive parameters: lengths, the shear threshold and its rate floor
+  const std::map<std::string, double *> oracle_lengths = {
+      {"depth", &oracle_params_.depth},           {"half_thickness", &oracle_params_.half_thickness},
+      {"window", &oracle_params_.window},         {"shear", &oracle_params_.shear_threshold},
+      {"shear_floor", &oracle_params_.rate_floor}, {"shear_length", &oracle_params_.grain_length}};
   twin_of_.assign(atom->ntypes + 1, 0);
   base_of_.assign(atom->ntypes + 1, 0);
   const int ntypes = atom->ntypes;
@@ -190,29 +195,14 @@ void FixHybridCoupling::parse(int narg, char **arg) {
     } else if (kw == "packing") {
       oracle_params_.phi_threshold = a.real(kw, 0, 1, true, true);
       oracle_keywords.push_back(kw);
-    } else if (kw == "depth") {
-      oracle_params_.depth = a.real(kw, 0, 1e30, true);
-      oracle_keywords.push_back(kw);
-    } else if (kw == "half_thickness") {
-      oracle_params_.half_thickness = a.real(kw, 0, 1e30, true);
-      oracle_keywords.push_back(kw);
-    } else if (kw == "window") {
-      oracle_params_.window = a.real(kw, 0, 1e30, true);
-      oracle_keywords.push_back(kw);
     } else if (kw == "refine") {
       oracle_params_.refine = a.integer(kw, 1, 8);
       oracle_keywords.push_back(kw);
     } else if (kw == "walls") {
       oracle_params_.walls_discrete = a.choice(kw, "continuum|discrete") == 1;
       oracle_keywords.push_back(kw);
-    } else if (kw == "shear") {
-      oracle_params_.shear_threshold = a.real(kw, 0, 1e30, true);
-      oracle_keywords.push_back(kw);
-    } else if (kw == "shear_floor") {
-      oracle_params_.rate_floor = a.real(kw, 0, 1e30, true);
-      oracle_keywords.push_back(kw);
-    } else if (kw == "shear_length") {
-      oracle_params_.grain_length = a.real(kw, 0, 1e30, true);
+    } else if (oracle_lengths.count(kw)) {
+      *oracle_lengths.at(kw) = a.real(kw, 0, 1e30, true);
       oracle_keywords.push_back(kw);
     } else {
       a.unknown(kw);
