@@ -1,8 +1,12 @@
 #include "mpm/boundary.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <set>
+#include <utility>
 
 #include "mpm/errors.h"
 
@@ -69,25 +73,87 @@ Vector3d Wall::constrain(const Vector3d &v, const Vector3d &n) const {
 namespace {
 
 // Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Vector3d closest_on_triangle(const Vector3d &p, const Vector3d &a, const Vector3d &b, const Vector3d &c) {
+// Which part of the triangle holds the closest point: the face, an edge (ab, bc, ca) or a vertex.
+enum class Feature { Face, EdgeAB, EdgeBC, EdgeCA, VertexA, VertexB, VertexC };
+
+Vector3d closest_on_triangle(const Vector3d &p, const Vector3d &a, const Vector3d &b, const Vector3d &c,
+                             Feature &where) {
   const Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  where = Feature::VertexA;
   if (d1 <= 0 && d2 <= 0) return a;
   const Vector3d bp = p - b;
   const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  where = Feature::VertexB;
   if (d3 >= 0 && d4 <= d3) return b;
   const double vc = d1 * d4 - d3 * d2;
+  where = Feature::EdgeAB;
   if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
   const Vector3d cp = p - c;
   const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  where = Feature::VertexC;
   if (d6 >= 0 && d5 <= d6) return c;
   const double vb = d5 * d2 - d1 * d6;
+  where = Feature::EdgeCA;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
   const double va = d3 * d6 - d5 * d4;
+  where = Feature::EdgeBC;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
+  // Inside the face; a point on an edge up to round-off counts as on that edge (a lattice node above an
+  // orifice's rim must see the rim, whichever triangle is asked first).
+  const double denom = 1.0 / (va + vb + vc), v = vb * denom, w = vc * denom, u = 1.0 - v - w;
+  constexpr double on_edge = 1e-9;
+  where = w < on_edge ? Feature::EdgeAB : u < on_edge ? Feature::EdgeBC : v < on_edge ? Feature::EdgeCA : Feature::Face;
+  return a + ab * v + ac * w;
 }
+
+// The rim of an open surface: edges that belong to one triangle only, and their vertices. Vertices are
+// matched after rounding to 1e-9 of the mesh's size (STL repeats every vertex in each triangle).
+class OpenRim {
+ public:
+  OpenRim(const std::vector<double> &tri, double size) : quantum_(1e-9 * std::max(size, 1e-300)) {
+    const std::size_t ntri = tri.size() / 9;
+    ids_.resize(3 * ntri);
+    for (std::size_t t = 0; t < ntri; ++t)
+      for (int v = 0; v < 3; ++v) {
+        const double *x = &tri[9 * t + 3 * v];
+        const std::array<long long, 3> key = {std::llround(x[0] / quantum_), std::llround(x[1] / quantum_),
+                                              std::llround(x[2] / quantum_)};
+        ids_[3 * t + v] = vertex_.emplace(key, static_cast<long>(vertex_.size())).first->second;
+      }
+    for (std::size_t t = 0; t < ntri; ++t)
+      for (int e = 0; e < 3; ++e) ++edge_use_[edge(t, e)];
+    for (const auto &kv : edge_use_)
+      if (kv.second == 1) {
+        rim_vertex_.insert(kv.first.first);
+        rim_vertex_.insert(kv.first.second);
+      }
+  }
+  /// True when the closest point, on `where` of triangle t, lies on the rim.
+  bool on_rim(std::size_t t, Feature where) const {
+    switch (where) {
+      case Feature::Face: return false;
+      case Feature::EdgeAB: return edge_use_.at(edge(t, 0)) == 1;
+      case Feature::EdgeBC: return edge_use_.at(edge(t, 1)) == 1;
+      case Feature::EdgeCA: return edge_use_.at(edge(t, 2)) == 1;
+      case Feature::VertexA: return rim_vertex_.count(ids_[3 * t]) > 0;
+      case Feature::VertexB: return rim_vertex_.count(ids_[3 * t + 1]) > 0;
+      case Feature::VertexC: return rim_vertex_.count(ids_[3 * t + 2]) > 0;
+    }
+    return false;
+  }
+
+ private:
+  std::pair<long, long> edge(std::size_t t, int e) const {
+    const long u = ids_[3 * t + e], v = ids_[3 * t + (e + 1) % 3];
+    return {std::min(u, v), std::max(u, v)};
+  }
+  double quantum_;
+  std::map<std::array<long long, 3>, long> vertex_;
+  std::vector<long> ids_;
+  std::map<std::pair<long, long>, int> edge_use_;
+  std::set<long> rim_vertex_;
+};
 
 }  // namespace
 
@@ -110,6 +176,7 @@ TriangleSoupDistance::TriangleSoupDistance(const std::vector<double> &tri, doubl
   phi_.assign(static_cast<std::size_t>(n_[0] * n_[1] * n_[2]), static_cast<float>(band));
   std::vector<float> unsigned_best(phi_.size(), std::numeric_limits<float>::max());
 
+  const OpenRim rim(tri, (hi - lo).norm());
   const long reach = static_cast<long>(std::ceil(band / spacing));
   for (std::size_t t = 0; t < ntri; ++t) {
     const Vector3d a(&tri[9 * t]), b(&tri[9 * t + 3]), c(&tri[9 * t + 6]);
@@ -127,16 +194,19 @@ TriangleSoupDistance::TriangleSoupDistance(const std::vector<double> &tri, doubl
       for (long j = i0[1]; j <= i1[1]; ++j)
         for (long k = i0[2]; k <= i1[2]; ++k) {
           const Vector3d p = lo_ + spacing * Vector3d(double(i), double(j), double(k));
-          const Vector3d q = closest_on_triangle(p, a, b, c);
+          Feature where;
+          const Vector3d q = closest_on_triangle(p, a, b, c, where);
           const double dist = (p - q).norm();
           if (dist > band) continue;
           const std::size_t idx = static_cast<std::size_t>((i * n_[1] + j) * n_[2] + k);
           if (dist < unsigned_best[idx]) {
             unsigned_best[idx] = static_cast<float>(dist);
             // Sign from the closest face's normal. Near an edge the offset p - q is not along a single
-            // face normal; the sign of the dot product is still that face's side.
+            // face normal; the sign of the dot product is still that face's side. Past the rim of an
+            // open surface (an orifice, the open top of a silo wall) nothing is behind a face: the
+            // material may pass there, so the distance stays positive.
             const double side = (p - q).dot(fn);
-            phi_[idx] = static_cast<float>(side >= 0 ? dist : -dist);
+            phi_[idx] = static_cast<float>(side >= 0 || rim.on_rim(t, where) ? dist : -dist);
           }
         }
   }
@@ -147,7 +217,7 @@ double TriangleSoupDistance::sample(long i, long j, long k) const {
   return phi_[static_cast<std::size_t>((i * n_[1] + j) * n_[2] + k)];
 }
 
-double TriangleSoupDistance::distance(const Vector3d &x, Vector3d &normal) const {
+double TriangleSoupDistance::interpolate(const Vector3d &x, Vector3d *gradient) const {
   const Vector3d s = (x - lo_) / spacing_;
   const long i = static_cast<long>(std::floor(s[0])), j = static_cast<long>(std::floor(s[1])),
              k = static_cast<long>(std::floor(s[2]));
@@ -159,14 +229,32 @@ double TriangleSoupDistance::distance(const Vector3d &x, Vector3d &normal) const
   auto lerp = [](double u, double v, double f) { return u + (v - u) * f; };
   const double phi = lerp(lerp(lerp(c[0][0][0], c[0][0][1], fz), lerp(c[0][1][0], c[0][1][1], fz), fy),
                           lerp(lerp(c[1][0][0], c[1][0][1], fz), lerp(c[1][1][0], c[1][1][1], fz), fy), fx);
-  // Gradient of the trilinear interpolant.
-  const double gx = lerp(lerp(c[1][0][0], c[1][0][1], fz), lerp(c[1][1][0], c[1][1][1], fz), fy) -
-                    lerp(lerp(c[0][0][0], c[0][0][1], fz), lerp(c[0][1][0], c[0][1][1], fz), fy);
-  const double gy = lerp(lerp(c[0][1][0], c[0][1][1], fz), lerp(c[1][1][0], c[1][1][1], fz), fx) -
-                    lerp(lerp(c[0][0][0], c[0][0][1], fz), lerp(c[1][0][0], c[1][0][1], fz), fx);
-  const double gz = lerp(lerp(c[0][0][1], c[0][1][1], fy), lerp(c[1][0][1], c[1][1][1], fy), fx) -
-                    lerp(lerp(c[0][0][0], c[0][1][0], fy), lerp(c[1][0][0], c[1][1][0], fy), fx);
-  normal = Vector3d(gx, gy, gz);
+  if (gradient) {  // of the trilinear interpolant
+    const double gx = lerp(lerp(c[1][0][0], c[1][0][1], fz), lerp(c[1][1][0], c[1][1][1], fz), fy) -
+                      lerp(lerp(c[0][0][0], c[0][0][1], fz), lerp(c[0][1][0], c[0][1][1], fz), fy);
+    const double gy = lerp(lerp(c[0][1][0], c[0][1][1], fz), lerp(c[1][1][0], c[1][1][1], fz), fx) -
+                      lerp(lerp(c[0][0][0], c[0][0][1], fz), lerp(c[1][0][0], c[1][0][1], fz), fx);
+    const double gz = lerp(lerp(c[0][0][1], c[0][1][1], fy), lerp(c[1][0][1], c[1][1][1], fy), fx) -
+                      lerp(lerp(c[0][0][0], c[0][1][0], fy), lerp(c[1][0][0], c[1][1][0], fy), fx);
+    *gradient = Vector3d(gx, gy, gz);
+  }
+  return phi;
+}
+
+double TriangleSoupDistance::distance(const Vector3d &x, Vector3d &normal) const {
+  const double phi = interpolate(x, &normal);
+  // On or near the surface the one-sided gradient of a cell can point the wrong way: at a node on the
+  // rim of an orifice it points up (the plate's side) and would stop material from falling past the
+  // rim. There the normal is the central difference over one sample spacing, which at the rim points
+  // into the opening and at a face along its normal.
+  if (phi < spacing_) {
+    const double hs = 0.5 * spacing_;
+    for (int d = 0; d < 3; ++d) {
+      Vector3d e = Vector3d::Zero();
+      e[d] = hs;
+      normal[d] = interpolate(x + e, nullptr) - interpolate(x - e, nullptr);
+    }
+  }
   const double gn = normal.norm();
   if (gn > 0) normal /= gn;
   return phi;

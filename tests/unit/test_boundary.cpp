@@ -125,6 +125,62 @@ TEST(TriangleSoupDistance, FloorFromTrianglesHoldsABlockLikeAHalfSpace) {
   EXPECT_NEAR(z_tri, z_half, 1e-9);
 }
 
+// A plate z = 0 over [-1, 1]^2 with a square hole [-a, a]^2 (an orifice), material side +z.
+std::vector<double> plate_with_hole(double a) {
+  const double O[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, I[4][2] = {{-a, -a}, {a, -a}, {a, a}, {-a, a}};
+  std::vector<double> t;
+  auto vertex = [&](const double *xy) { t.insert(t.end(), {xy[0], xy[1], 0.0}); };
+  for (int k = 0; k < 4; ++k) {
+    const int n = (k + 1) % 4;
+    vertex(O[k]); vertex(O[n]); vertex(I[n]);  // counter-clockwise seen from +z
+    vertex(O[k]); vertex(I[n]); vertex(I[k]);
+  }
+  return t;
+}
+
+// Below an orifice nothing is behind a face: the distance there is positive (distance to the rim), so
+// the continuum can leave through it. Under the plate itself it is negative.
+TEST(TriangleSoupDistance, AnOpenSurfaceIsNotSolidPastItsRim) {
+  const double band = 0.2;
+  mpm::TriangleSoupDistance sdf(plate_with_hole(0.25), 0.01, band);
+  Vector3d n;
+  EXPECT_NEAR(sdf.distance(Vector3d(0.6, 0.1, 0.05), n), 0.05, 1e-6);   // above the plate
+  EXPECT_NEAR(sdf.distance(Vector3d(0.6, 0.1, -0.05), n), -0.05, 1e-6); // under it: behind the face
+  EXPECT_GT(sdf.distance(Vector3d(0.0, 0.0, -0.05), n), 0.19);          // under the hole: free (band)
+  EXPECT_NEAR(sdf.distance(Vector3d(0.1, 0.0, -0.05), n), std::hypot(0.15, 0.05), 0.01);  // to the rim
+}
+
+// A block narrower than the hole falls through it; a block over the plate rests on it. The hole is
+// four cells wide, as a silo's orifice may be: every node below it is within the wall's band of the rim.
+TEST(TriangleSoupDistance, MaterialFallsThroughAnOrificeAndRestsBesideIt) {
+  auto lowest_after_fall = [](double x0) {
+    const double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
+    const bool per[3] = {false, false, false};
+    const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+    const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1000);
+    mpm::SolverParams sp;
+    sp.h = 0.05;
+    sp.gravity[2] = -9.81;
+    mpm::Solver solver(sp, mat, dec);
+    mpm::Wall w;
+    w.geometry = std::make_shared<mpm::TriangleSoupDistance>(plate_with_hole(0.1), 0.025, 0.15);
+    w.contact = mpm::WallContact::Slip;
+    solver.add_wall(w);
+    mpm::ParticleStore store;
+    const double blo[3] = {x0 - 0.075, -0.075, 0.05}, bhi[3] = {x0 + 0.075, 0.075, 0.25};
+    mpm::seed_box(store, dec, sp.origin, sp.h, 2, blo, bhi, mat.density);
+    auto p = store.views();
+    const double dt = 0.5 * solver.stable_time_step(p);
+    for (double t = 0; t < 0.25; t += dt) solver.step(p, dt);
+    double zmin = 1;
+    for (std::size_t i = 0; i < p.count; ++i) zmin = std::min(zmin, p.x[i][2]);
+    return zmin;
+  };
+  // free fall from 0.05 m for 0.25 s would reach 0.05 - 0.31 = -0.26 m
+  EXPECT_LT(lowest_after_fall(0.0), -0.15);
+  EXPECT_GT(lowest_after_fall(0.6), -0.01);
+}
+
 // Memory follows the occupied cells: the same column in a 1 m and a 20 m box allocates the same
 // blocks; only the block table (4 bytes per 64 nodes of the box) grows.
 TEST(SparseGrid, MemoryFollowsTheMaterialNotTheBox) {

@@ -56,6 +56,7 @@ class TriangleSoupDistance : public WallGeometry {
 
  private:
   double sample(long i, long j, long k) const;
+  double interpolate(const Eigen::Vector3d &x, Eigen::Vector3d *gradient) const;
   double spacing_, band_;
   Eigen::Vector3d lo_;
   long n_[3];
