@@ -10,7 +10,8 @@ add_library(mpm_module STATIC
   src/oracle.cpp
   src/particles.cpp
   src/seeding.cpp
-  src/solver.cpp)
+  src/solver.cpp
+  src/training.cpp)
 add_library(mpm::mpm_module ALIAS mpm_module)
 target_include_directories(mpm_module PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 set_target_properties(mpm_module PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF

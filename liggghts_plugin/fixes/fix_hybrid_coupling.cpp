@@ -120,7 +120,7 @@ std::string FixHybridCoupling::who() const { return std::string("fix ") + id + "
 
 void FixHybridCoupling::parse(int narg, char **arg) {
   DeckArgs a(lmp, who(), narg, arg, 3);
-  bool have_cell = false;
+  bool have_cell = false, train_tolerance_given = false;
   std::vector<std::string> oracle_keywords;
   // the oracle's positive parameters: lengths, the shear threshold and its rate floor
   const std::map<std::string, double *> oracle_lengths = {
@@ -190,6 +190,11 @@ void FixHybridCoupling::parse(int narg, char **arg) {
       solver_params_.cfl = a.real(kw, 0, 1, true);
     } else if (kw == "local_damping") {
       solver_params_.local_damping = a.real(kw, 0, 1, false, true);
+    } else if (kw == "train_periods") {
+      training_.max_periods = a.integer(kw, 0, 1000000);
+    } else if (kw == "train_tolerance") {
+      training_.tolerance = a.real(kw, 0, 1, true, false);
+      train_tolerance_given = true;
     } else if (kw == "oracle") {
       oracle_on_ = a.choice(kw, "none|distance") == 1;
     } else if (kw == "packing") {
@@ -244,6 +249,16 @@ void FixHybridCoupling::parse(int narg, char **arg) {
       a.fail(std::string("oracle: ") + e.what());
     }
   }
+  try {
+    training_.validate();
+  } catch (const mpm::ParameterError &e) {
+    a.fail(e.what());
+  }
+  if (train_tolerance_given && training_.max_periods == 0)
+    a.fail("keyword 'train_tolerance' needs keyword 'train_periods' above 0 (stress training is off)");
+  if (training_.max_periods > 0 && every_ == 0)
+    a.fail("keyword 'train_periods' value '" + std::to_string(training_.max_periods) +
+           "' needs keyword 'every' (cells are held for whole conversion periods)");
   if (every_ > 0 && distribution_id_.empty())
     a.fail("keyword 'every' value '" + std::to_string(every_) +
            "' needs keyword 'distribution' (the grains that points in discrete cells become)");
@@ -591,6 +606,23 @@ void FixHybridCoupling::pre_neighbor() {
   if (oracle_) oracle_->set_decomposition(host_decomposition());
 }
 
+// Points of a cell held for stress training lose their elastic strain with a time constant of half a
+// conversion period (exp(-2) of their stress is left after one period), so that their load passes
+// gradually to the grains they move with.
+void FixHybridCoupling::relax_held_points() {
+  const double keep = std::exp(-2.0 / std::max(every_, 1));
+  std::unique_ptr<mpm::DruckerPrager> law;
+  for (int i : point_index_) {
+    double *st = state_[i];
+    if (st[kHeld] <= 0.0) continue;
+    if (!law) law.reset(new mpm::DruckerPrager(material_->params()));
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> F(st + kF), tau(st + kTau);
+    const mpm::Mat3 Fr = mpm::relaxed_elastic_state(F, keep);
+    F = Fr;
+    tau = law->kirchhoff(Fr);
+  }
+}
+
 // ------------------------------------------------------------------------------------------------
 // The coupled step: LIGGGHTS has advanced the grains (velocity Verlet, contacts, walls, gravity) by
 // the time end_of_step runs; the continuum advances here and the two are made to agree.
@@ -606,6 +638,7 @@ void FixHybridCoupling::end_of_step() {
     couple_grains();
     coupling_seconds_ += seconds_since(tc);
     mpm_grid_to_particles_and_advect();
+    if (training_.max_periods > 0) relax_held_points();
   } catch (const mpm::DomainError &e) {
     deck_error_one(lmp, who(), e.what());
   }
@@ -817,6 +850,7 @@ struct EnrichmentPool {
   double momentum[3] = {0, 0, 0};
   std::vector<int> points;  // local points in the cell
   std::vector<int> twins;   // local hybrid grains in the cell, to be restored to full weight
+  mpm::CellStressTally stress;  // for stress training: what the cell's grains and points carry
 };
 
 // Grains (local, ghost and newly created) hashed by position, for the overlap test of new grains.
@@ -883,15 +917,25 @@ void FixHybridCoupling::convert_by_labels() {
         p.mass += atom->rmass[i];
         for (int d = 0; d < 3; ++d) p.momentum[d] += atom->rmass[i] * atom->v[i][d];
         p.points.push_back(i);
+        const double *tau = state_[i] + kTau;
+        p.stress.point_trace += (tau[0] + tau[4] + tau[8]) * state_[i][kVol0];
+        p.stress.point_mass += atom->rmass[i];
       } else {
         points_in_cell[key].push_back(i);
         state_[i][kShare] = label == kContinuum ? 1.0 : 1.0 - w;
+        state_[i][kHeld] = 0.0;
         if (label == kHybrid) hybrid_twin_mass.emplace(key, 0.0);
       }
       continue;
     }
     if (label == kDiscrete) {
       if (base_of_[t]) pools[key].twins.push_back(i);
+      if (training_.max_periods > 0) {
+        EnrichmentPool &p = pools[key];
+        const double *tau = state_[i] + kTau;
+        p.stress.grain_trace += tau[0] + tau[4] + tau[8];
+        p.stress.grain_mass += atom->rmass[i];
+      }
       continue;
     }
     if (label == kHybrid) hybrid_twin_mass[key] += base_of_[t] ? atom->rmass[i] : w * full_grain_mass(i);
@@ -918,6 +962,31 @@ void FixHybridCoupling::convert_by_labels() {
       atom->rmass[i] = keep;
     }
   }
+
+  // Stress training: a discrete cell whose grains do not yet carry their share of the continuum's
+  // stress is held hybrid for another period (its points keep 1 - w of the mass, the rest becomes twins
+  // below), so the continuum keeps carrying the load while the constraint drives the grains.
+  double held = 0;
+  if (training_.max_periods > 0)
+    for (auto &kv : pools) {
+      EnrichmentPool &pool = kv.second;
+      if (pool.points.empty()) continue;
+      double periods = 0.0;
+      for (int i : pool.points) periods = std::max(periods, state_[i][kHeld]);
+      if (mpm::release_cell(pool.stress, static_cast<int>(periods), training_)) continue;
+      double twin_mass = 0.0;
+      for (int i : pool.twins) twin_mass += atom->rmass[i];
+      hybrid_twin_mass[kv.first] += twin_mass;
+      std::vector<int> &pts = points_in_cell[kv.first];
+      for (int i : pool.points) {
+        state_[i][kShare] = 1.0 - w;
+        state_[i][kHeld] = periods + 1.0;
+        pts.push_back(i);
+      }
+      pool.points.clear();
+      pool.twins.clear();
+      ++held;
+    }
 
   // The overlap test of new grains sees local and ghost grains as they are now: creating atoms below
   // overwrites ghost slots.
@@ -1124,16 +1193,16 @@ void FixHybridCoupling::convert_by_labels() {
   atom->nlocal = nlocal;
   finish_atom_count_change();
 
-  double mine[5] = {homogenized, points_created, grains_created, points_removed, twins_restored}, all[5];
-  MPI_Allreduce(mine, all, 5, MPI_DOUBLE, MPI_SUM, world);
-  for (int k = 0; k < 5; ++k) last_conversion_[k] = all[k];
+  double mine[6] = {homogenized, points_created, grains_created, points_removed, twins_restored, held}, all[6];
+  MPI_Allreduce(mine, all, 6, MPI_DOUBLE, MPI_SUM, world);
+  for (int k = 0; k < 6; ++k) last_conversion_[k] = all[k];
   ++conversions_total_;
   if (comm->me == 0) {
     char line[320];
     std::snprintf(line, sizeof line,
                   "%s: step " BIGINT_FORMAT ": %.0f grains homogenized into %.0f new material points; %.0f points "
-                  "enriched into %.0f new grains, %.0f hybrid grains restored\n",
-                  who().c_str(), update->ntimestep, all[0], all[1], all[3], all[2], all[4]);
+                  "enriched into %.0f new grains, %.0f hybrid grains restored; %.0f cells held for training\n",
+                  who().c_str(), update->ntimestep, all[0], all[1], all[3], all[2], all[4], all[5]);
     if (screen) std::fputs(line, screen);
     if (logfile) std::fputs(line, logfile);
   }
@@ -1270,7 +1339,7 @@ void FixHybridCoupling::restart(char *buf) {
   conversions_total_ = static_cast<long>(list[2]);
 }
 
-// Global diagnostics for thermo_style: f_ID[1..28] (doc/fix_hybrid_coupling.md).
+// Global diagnostics for thermo_style: f_ID[1..29] (doc/fix_hybrid_coupling.md).
 double FixHybridCoupling::compute_vector(int n) {
   // thermo asks for the entries one by one: reduce once per step.
   if (vector_step_ == update->ntimestep) return vector_cache_[n];
@@ -1306,6 +1375,7 @@ double FixHybridCoupling::compute_vector(int n) {
   MPI_Allreduce(&coupling_seconds_, &sums[20], 1, MPI_DOUBLE, MPI_MAX, world);
   for (int k = 0; k < 3; ++k) sums[24 + k] = cells_by_label_[k];
   MPI_Allreduce(&conversion_seconds_, &sums[27], 1, MPI_DOUBLE, MPI_MAX, world);
+  sums[28] = last_conversion_[5];
   MPI_Allreduce(wall_force_, &sums[14], 3, MPI_DOUBLE, MPI_SUM, world);
   for (int d = 0; d < 3; ++d) sums[17 + d] = sums[4] > 0 ? sums[17 + d] / sums[4] : 0.0;  // hybrid band's centre
   std::memcpy(vector_cache_, sums, sizeof sums);

@@ -18,6 +18,7 @@
 #include "mpm/coupling.h"
 #include "mpm/oracle.h"
 #include "mpm/solver.h"
+#include "mpm/training.h"
 
 namespace LAMMPS_NS {
 class Compute;
@@ -36,12 +37,13 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
     bool operator==(const CellKey &o) const { return i == o.i && j == o.j && k == o.k; }
   };
   enum Label { kDiscrete = 0, kHybrid = 1, kContinuum = 2 };
-  /// Per-atom doubles: F (9), C (9), tau (9), hardening q, volume correction, reference volume, continuum
-  /// share w_c. Grains use the tau slots to carry their contact stress into a conversion.
-  static constexpr int kState = 31;
-  static constexpr int kF = 0, kC = 9, kTau = 18, kQ = 27, kVc = 28, kVol0 = 29, kShare = 30;
+  /// Per-atom doubles. Points: F (9), C (9), tau (9), hardening q, volume correction, reference volume,
+  /// continuum share w_c, conversion periods spent held in a discrete cell for stress training. Grains
+  /// use the tau slots to carry their contact stress into a conversion.
+  static constexpr int kState = 32;
+  static constexpr int kF = 0, kC = 9, kTau = 18, kQ = 27, kVc = 28, kVol0 = 29, kShare = 30, kHeld = 31;
   /// compute_vector entries (doc/fix_hybrid_coupling.md lists them).
-  static constexpr int kVectorSize = 28;
+  static constexpr int kVectorSize = 29;
 
   FixHybridCoupling(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
   ~FixHybridCoupling() override;
@@ -118,6 +120,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   bool clear_of_walls(const double *x, double r) const;
   const Template &draw_template();
   void refresh_zone_output();
+  void relax_held_points();
   void finish_atom_count_change();
   void reset_state(int i);
   double full_grain_mass(int i) const;
@@ -147,6 +150,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   bool origin_given_ = false;
   bool oracle_on_ = false;
   mpm::OracleParams oracle_params_;
+  mpm::StressTrainingParams training_;
   double point_radius_ = 0.0;
 
   // state
@@ -169,7 +173,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   long conversions_total_ = 0;
   // last conversion, all ranks: grains homogenized, points created, grains created, points removed,
   // hybrid grains restored
-  double last_conversion_[5] = {0, 0, 0, 0, 0};
+  double last_conversion_[6] = {0, 0, 0, 0, 0, 0};
   std::size_t coupled_last_ = 0, shared_nodes_last_ = 0;
   double coupling_seconds_ = 0.0, mpm_seconds_ = 0.0, conversion_seconds_ = 0.0;
   double cells_by_label_[3] = {0, 0, 0};  // all ranks, after the last oracle update

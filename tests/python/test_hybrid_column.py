@@ -4,6 +4,8 @@ top) and all-continuum: the base reaction equals the weight within 1 %, conversi
 tolerances (the settled packings differ by round-off, so the comparison is of the physical outputs)."""
 import re
 
+import numpy as np
+
 import pytest
 
 from conftest import DECKS, HYBRID, run, thermo_table
@@ -108,3 +110,37 @@ def test_oracle_column_on_one_rank_matches_two(workdir):
     for k in ("cells_discrete", "cells_hybrid", "cells_continuum"):
         assert abs(one[k] - ref[k]) <= 2, (k, one[k], ref[k])
     assert one["point_mass"] == pytest.approx(ref["point_mass"], rel=0.05)
+
+
+def enrichment_dip(workdir, train):
+    """Base reaction / weight after the column's bottom two layers become discrete (hybrid_column_train.in)."""
+    s, _ = column(workdir, "train", 1, ["-var", "train", str(train), "-var", "nhold", "14000"])
+    data = np.loadtxt(workdir / "base_reaction.txt", comments="#")
+    log = (workdir / "log.column").read_text()
+    switch = int(re.search(r"TRAIN_SWITCH step (\d+)", log).group(1))
+    after = data[data[:, 0] >= switch]
+    base = -(after[:, 2] + after[:, 3]) / (s["mass"] * G)
+    return s, after, base
+
+
+def test_stress_training_holds_the_load_and_shrinks_the_dip(workdir):
+    """Released at once, the enriched bottom layer lets the column above drop: the base reaction dips to
+    0.67 of the weight within 1 ms (two seeds: 0.668, 0.670). Held hybrid for training (train_periods 4),
+    the continuum keeps carrying it: 0.84 in the first 50 steps (half of the held cells' mass moves onto
+    the new twins), then within 7 % of the weight until the release (measured 0.954-1.050), whose dip is smaller than the
+    immediate one (0.794, 0.788). Mass is conserved throughout."""
+    plain_dir, trained_dir = workdir / "plain", workdir / "trained"
+    plain_dir.mkdir()
+    trained_dir.mkdir()
+    s0, after0, base0 = enrichment_dip(plain_dir, 0)
+    s4, after4, base4 = enrichment_dip(trained_dir, 4)
+    # the hold: from the conversion's own step change (the first 100 steps) to two periods of 500 steps
+    early = after4[:, 0] < after4[0, 0] + 1000
+    settled_hold = early & (after4[:, 0] > after4[0, 0] + 100)
+    assert after4[early, 6].max() > 0, "no cell was held for training"
+    assert np.abs(base4[settled_hold] - 1.0).max() < 0.07, base4[settled_hold]  # plain: 0.67 to 1.22
+    assert base0.min() < 0.8, base0.min()  # the dip that training is for (the check can fail)
+    assert base4[early].min() > base0.min() + 0.1, (base4[early].min(), base0.min())
+    assert base4.min() > base0.min() + 0.05, (base4.min(), base0.min())
+    for s in (s0, s4):  # settled again by the end: base reaction within 2 % of the weight
+        assert abs(-(s["grain_floor"] + s["mpm_floor"]) - s["mass"] * G) < 0.02 * s["mass"] * G
