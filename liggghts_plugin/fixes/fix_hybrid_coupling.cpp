@@ -57,6 +57,23 @@ struct NeighborExclusions : Neighbor {
 };
 
 using Clock = std::chrono::steady_clock;
+// The tangential velocity of a wall/gran primitive with keyword 'shear' (FixWallGran's protected
+// shearDim_ and vshear_), reached by the explicit-instantiation access idiom of modify_access.h.
+template <class Tag, typename Tag::type Member>
+struct WallMemberAccess {
+  friend typename Tag::type wall_member(Tag) { return Member; }
+};
+struct WallShearDim {
+  using type = int FixWallGran::*;
+  friend type wall_member(WallShearDim);
+};
+struct WallShearSpeed {
+  using type = double FixWallGran::*;
+  friend type wall_member(WallShearSpeed);
+};
+template struct WallMemberAccess<WallShearDim, &FixWallGran::shearDim_>;
+template struct WallMemberAccess<WallShearSpeed, &FixWallGran::vshear_>;
+
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 using CellKey = FixHybridCoupling::CellKey;
@@ -301,18 +318,14 @@ void FixHybridCoupling::init() {
   } catch (const mpm::ParameterError &e) {
     deck_error(lmp, who(), e.what());
   } catch (const mpm::DomainError &e) {
-    std::ostringstream v;
-    v << solver_params_.h;
-    deck_error(lmp, who(), "keyword 'cell' value '" + v.str() + "': " + e.what());
+    cell_error(e);
   }
   build_walls();
   if (oracle_on_ && !oracle_) {
     try {
       oracle_ = std::make_unique<mpm::ZoneOracle>(oracle_params_, host_decomposition());
     } catch (const mpm::DomainError &e) {
-      std::ostringstream v;
-      v << solver_params_.h;
-      deck_error(lmp, who(), "keyword 'cell' value '" + v.str() + "': " + e.what());
+      cell_error(e);
     }
   }
 
@@ -459,9 +472,11 @@ void FixHybridCoupling::build_walls() {
   int grain_type = 0;
   for (int t = 1; t <= ntypes && !grain_type; ++t)
     if (twin_of_[t]) grain_type = t;
-  auto make_wall = [&](std::shared_ptr<const mpm::WallGeometry> g, int wall_type) {
+  auto make_wall = [&](std::shared_ptr<const mpm::WallGeometry> g, int wall_type,
+                       const Eigen::Vector3d &velocity = Eigen::Vector3d::Zero()) {
     mpm::Wall w;
     w.geometry = std::move(g);
+    w.velocity = velocity;
     w.contact = mpm::WallContact::Coulomb;
     w.friction = mu->compute_array(wall_type - 1, grain_type - 1);
     solver_->add_wall(w);
@@ -480,6 +495,9 @@ void FixHybridCoupling::build_walls() {
     if (!wall->is_mesh_wall()) {
       PrimitiveWall *pw = wall->primitiveWall();
       if (pw->axis() >= 0) {
+        if (wall->is_moving())
+          deck_error(lmp, who(), "fix " + wid + ": a wall/gran cylinder with keyword 'shear' does not bound the "
+                                 "continuum in this version");
         // A cylinder along axis a (its parameters are private): from a probe p far outside, the radial
         // distance rho and the gap g to the surface give R = rho - g, and the gap vector d (from p
         // towards the surface) reaches the axis when scaled by rho / g.
@@ -525,7 +543,16 @@ void FixHybridCoupling::build_walls() {
       Eigen::Vector3d point = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
       point[a] = pos;
       normal[a] = s;
-      make_wall(std::make_shared<mpm::HalfSpace>(point, normal), wall->atom_type_wall());
+      // A plane with keyword 'shear' slides in its own plane: the continuum meets it in its frame.
+      Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+      if (wall->is_moving()) {
+        const int dim = wall->*wall_member(WallShearDim{});
+        if (dim == a)
+          deck_error(lmp, who(), "fix " + wid + ": keyword 'shear' along the plane's normal does not bound the "
+                                 "continuum (the plane does not move)");
+        velocity[dim] = wall->*wall_member(WallShearSpeed{});
+      }
+      make_wall(std::make_shared<mpm::HalfSpace>(point, normal), wall->atom_type_wall(), velocity);
     } else {
       for (int m = 0; m < wall->n_meshes(); ++m) {
         FixMeshSurface *mesh = wall->mesh_list()[m];
@@ -567,10 +594,26 @@ void FixHybridCoupling::check_time_step() {
   }
 }
 
+// The grid's checks of a subdomain are local (one rank's subdomain may be too thin for the ghost layer
+// while another's is not), so the error stops the run from the rank that finds it.
+void FixHybridCoupling::cell_error(const mpm::DomainError &e) {
+  std::ostringstream v;
+  v << solver_params_.h;
+  deck_error_one(lmp, who(), "keyword 'cell' value '" + v.str() + "': " + e.what());
+}
+
+void FixHybridCoupling::follow_decomposition() {
+  try {
+    solver_->set_decomposition(host_decomposition());
+    coupling_->set_decomposition(host_decomposition());
+    if (oracle_) oracle_->set_decomposition(host_decomposition());
+  } catch (const mpm::DomainError &e) {
+    cell_error(e);
+  }
+}
+
 void FixHybridCoupling::setup(int) {
-  solver_->set_decomposition(host_decomposition());
-  coupling_->set_decomposition(host_decomposition());
-  if (oracle_) oracle_->set_decomposition(host_decomposition());
+  follow_decomposition();
   refresh_zone_output();
   check_time_step();
   // Group membership of each DEM type's grains (integrator, gravity, walls), for grains made later.
@@ -601,9 +644,7 @@ void FixHybridCoupling::setup(int) {
 
 void FixHybridCoupling::pre_neighbor() {
   // Shrink-wrapped boxes change the subdomains at re-neighbouring; the grid follows.
-  solver_->set_decomposition(host_decomposition());
-  coupling_->set_decomposition(host_decomposition());
-  if (oracle_) oracle_->set_decomposition(host_decomposition());
+  follow_decomposition();
 }
 
 // Points of a cell held for stress training lose their elastic strain with a time constant of half a

@@ -16,6 +16,7 @@
 #include "fix.h"
 #include "lmptype.h"
 #include "mpm/coupling.h"
+#include "mpm/errors.h"
 #include "mpm/oracle.h"
 #include "mpm/solver.h"
 #include "mpm/training.h"
@@ -96,6 +97,8 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   void read_gravity();
   void build_walls();
   mpm::Decomposition host_decomposition() const;
+  void follow_decomposition();
+  [[noreturn]] void cell_error(const mpm::DomainError &e);
   void check_time_step();
 
   // ---- coupled step (end_of_step), in order

@@ -44,6 +44,10 @@ CASES = {
                                      "not particledistribution/discrete"]),
     "overlap_out_of_range": ("pin band hybrid", "pin band hybrid overlap 0.7",
                              ["fix hyb", "keyword 'overlap' value '0.7' is outside"]),
+    # np 2 splits the 0.161 m high box along z: 0.08 m per rank holds 2 nodes of cells of 0.04 m, under the ghost
+    # layer; only that rank sees it, and its error must stop the run (it used to hang the other rank)
+    "cell_too_coarse_for_the_subdomains": ("cell 0.01", "cell 0.04",
+                                           ["fix hyb", "keyword 'cell' value '0.04'", "fewer than the ghost layer"]),
     "train_negative": ("pin band hybrid", "pin band hybrid train_periods -2",
                        ["fix hyb", "keyword 'train_periods' value '-2' is outside"]),
     "train_tolerance_without_train": ("pin band hybrid", "pin band hybrid train_tolerance 0.8",

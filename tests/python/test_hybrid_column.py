@@ -144,3 +144,16 @@ def test_stress_training_holds_the_load_and_shrinks_the_dip(workdir):
     assert base4.min() > base0.min() + 0.05, (base4.min(), base0.min())
     for s in (s0, s4):  # settled again by the end: base reaction within 2 % of the weight
         assert abs(-(s["grain_floor"] + s["mpm_floor"]) - s["mass"] * G) < 0.02 * s["mass"] * G
+
+
+@pytest.mark.parametrize("np", [1, 2])
+def test_sliding_floor_drags_the_continuum(workdir, np):
+    """A wall/gran plane with keyword 'shear' is a moving MPM wall: the continuum layer on a floor that
+    slides at 0.1 m/s (friction 0.5) moves with it after 0.1 s (ignoring the wall's velocity leaves 0)."""
+    res = run(HYBRID, ["-in", str(DECKS / "hybrid_sliding_floor.in"), "-var", "mode", "1", "-log", "log.slide"],
+              np, workdir)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    m = re.search(r"^SLIDING_SUMMARY mode 1 vfloor (\S+) vmean (\S+)", out, re.M)
+    assert m, out[-3000:]
+    assert float(m.group(2)) == pytest.approx(float(m.group(1)), rel=0.01)
