@@ -48,10 +48,13 @@ def main() -> int:
     ap.add_argument("--dem-sweep", type=Path, default=REPO / "results" / "validation" / "silo")
     ap.add_argument("--np", type=int, default=2)
     ap.add_argument("--tdischarge", type=float, default=0.7)
+    ap.add_argument("--redo", type=int, nargs="*", default=[], metavar="D0_OVER_d",
+                    help="run the hybrid again at these D0/d (after a change of the deck's zones); DEM is reused")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     db = args.out / "validation.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
+    rows = {k: v for k, v in rows.items() if v["ratio"] not in args.redo}
     for ratio in RATIOS:
         for seed in SEEDS:
             key = f"D0_{ratio}d_seed{seed}"
@@ -59,13 +62,14 @@ def main() -> int:
                 continue
             variables = {"D0": ratio * D, "dmean": D, "seed": seed, "tdischarge": args.tdischarge}
             dem_dir = args.dem_sweep / key
+            if not (dem_dir / "massflow.txt").exists():
+                dem_dir = args.out / f"{key}_dem"  # run by this script before
             if (dem_dir / "massflow.txt").exists():
                 t, m = read_massflow(dem_dir / "massflow.txt")
                 fit = discharge_rate(t, m)
                 dem = {"rate_kg_s": fit.rate, "rate_err_kg_s": fit.stderr, "workdir": str(dem_dir)}
             else:
                 print(f"running DEM {key} ...", flush=True)
-                dem_dir = args.out / f"{key}_dem"
                 res, _ = run_silo(key, dem_dir, exe="liggghts", np_=args.np, variables=variables)
                 dem = {"rate_kg_s": res.rate_kg_s, "rate_err_kg_s": res.rate_err_kg_s, "workdir": str(dem_dir)}
             print(f"running hybrid {key} ...", flush=True)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -41,8 +42,8 @@ G = 9.81
 def measure(workdir: Path) -> dict:
     a = np.loadtxt(workdir / "base_reaction.txt", comments="#")
     log = (workdir / "log.liggghts").read_text()
-    switch = int(log.split("TRAIN_SWITCH step ")[1].split()[0])
-    mass = float(log.split("COLUMN_SUMMARY mode train mass ")[1].split()[0])
+    switch = int(re.search(r"^TRAIN_SWITCH step (\d+)", log, re.M).group(1))
+    mass = float(re.search(r"^COLUMN_SUMMARY mode train mass (\S+)", log, re.M).group(1))
     weight = mass * G
     after = a[:, 0] >= switch
     t = a[after, 1] - a[after, 1][0]
@@ -58,9 +59,11 @@ def measure(workdir: Path) -> dict:
 def run_one(out: Path, seed: int, train: int) -> tuple[str, dict]:
     key = f"train{train}_seed{seed}"
     workdir = out / key
-    run_deck("liggghts-hybrid", DECKS / "hybrid_column.in", workdir, np=1,
-             variables={"decks": DECKS, "mode": "train", "train": train, "seed": seed, "nhold": 14000},
-             summary_tag="COLUMN_SUMMARY").check()
+    log = workdir / "log.liggghts"
+    if not (log.exists() and re.search(r"^COLUMN_SUMMARY", log.read_text(), re.M)):  # else done before
+        run_deck("liggghts-hybrid", DECKS / "hybrid_column.in", workdir, np=1,
+                 variables={"decks": DECKS, "mode": "train", "train": train, "seed": seed, "nhold": 14000},
+                 summary_tag="COLUMN_SUMMARY").check()
     row = {"seed": seed, "train_periods": train, **measure(workdir)}
     print(f"{key}: dip {row['dip']:.3f} at {row['t_dip_s']:.3f} s, overshoot {row['overshoot']:.3f}, "
           f"within 5 % after {row['settle_s']:.3f} s, grains carry {row['grain_share_end']:.3f}", flush=True)

@@ -1,0 +1,146 @@
+#!/usr/bin/python3
+"""Validation (c): quasi-2D column collapse at a = 0.5, 1, 2, 4, adaptive hybrid against plain DEM.
+
+input_scripts/collapse/collapse.in: a column of length L0 = 20 d (d = 3 mm) against a back wall,
+periodic thickness 12 d, released by removing the gate; the silo's grains and contacts (no rolling
+friction). Plain DEM on stock liggghts, the hybrid on liggghts-hybrid -var hybrid 1 (distance oracle,
+depth 6 d, half band 1 d, window 6 d, cells of 4 d, walls continuum, continuum friction angle 22 deg as
+in the silo). Both from the same insertion seed, np 1, two runs at a time.
+Measured from the last configuration: the front x_f behind which 99.5 % of the mass (grains and
+material points) lies, the runout (x_f - L0)/L0, and the deposit's height profile (mass per bin of
+4 d, one grid cell, over rho_bulk W 4 d). Target: hybrid runout within 10 % of DEM. Shown with the Lube et al. (2005)
+quasi-2D law, (L - L0)/L0 = 1.2 a (a < 1.8), 1.9 a^(2/3) (a > 2.8), +-20 % (validation.md: frictional
+spheres without rolling resistance run out beyond it).
+Writes results/validation/column_collapse/collapse.json, a copy in validation/column_collapse/, and
+validation/column_collapse/collapse.png.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "python"))
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from liggghts_hybrid.runs import run_deck  # noqa: E402
+
+DECK = REPO / "input_scripts" / "collapse" / "collapse.in"
+D = 0.003
+L0 = 20 * D
+W = 12 * D
+RATIOS = (0.5, 1, 2, 4)
+SEED = 32452843
+FRONT_MASS = 0.995
+BIN = 4 * D  # profile bins one grid cell wide: material points sit h / 2 apart, finer bins alias them
+
+
+def lube(a: np.ndarray) -> np.ndarray:
+    """Lube et al. 2005, quasi-2D; linear interpolation of the two branches between a = 1.8 and 2.8."""
+    lo, hi = 1.2 * a, 1.9 * a ** (2.0 / 3.0)
+    t = np.clip((a - 1.8) / (2.8 - 1.8), 0.0, 1.0)
+    return np.where(a < 1.8, lo, np.where(a > 2.8, hi, (1 - t) * 1.2 * 1.8 + t * 1.9 * 2.8 ** (2.0 / 3.0)))
+
+
+def final_state(workdir: Path) -> np.ndarray:
+    files = sorted(workdir.glob("final.*.txt"), key=lambda p: int(p.name.split(".")[1]))
+    if not files:
+        raise RuntimeError(f"{workdir}: no final.*.txt")
+    rows = []
+    with files[-1].open() as f:
+        lines = f.read().splitlines()
+    start = next(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS")) + 1
+    for l in lines[start:]:
+        c = l.split()
+        rows.append((float(c[2]), float(c[3]), float(c[4])))
+    return np.array(rows)
+
+
+def measure(workdir: Path, summary: dict) -> dict:
+    x, z, m = final_state(workdir).T
+    order = np.argsort(x)
+    cum = np.cumsum(m[order]) / m.sum()
+    front = float(x[order][np.searchsorted(cum, FRONT_MASS)])
+    edges = np.arange(0.0, front + 2 * BIN, BIN)
+    mass_bin, _ = np.histogram(x, bins=edges, weights=m)
+    height = mass_bin / (summary["rho_bulk"] * W * BIN)
+    return {"front_m": front, "runout": (front - L0) / L0, "profile_x": (0.5 * (edges[1:] + edges[:-1])).tolist(),
+            "profile_h": height.tolist(), "a": summary["a"], "H0": summary["H0"], "natoms": summary["natoms"],
+            "rho_bulk": summary["rho_bulk"], "t_collapse": summary["t_collapse"]}
+
+
+def run_one(out: Path, ratio: float, hybrid: bool) -> tuple[str, dict]:
+    key = f"a{ratio:g}_{'hybrid' if hybrid else 'dem'}"
+    workdir = out / key
+    exe = "liggghts-hybrid" if hybrid else "liggghts"
+    variables = {"a": ratio, "outdir": workdir, "seed": SEED, "hybrid": int(hybrid)}
+    run = run_deck(exe, DECK, workdir, np=1, variables=variables, summary_tag="COLLAPSE_SUMMARY").check()
+    row = {"ratio": ratio, "hybrid": hybrid, "wall_s": run.wall_s, **measure(workdir, run.summary)}
+    if hybrid:
+        cont = [l for l in run.log.splitlines() if l.startswith("COLLAPSE_HYBRID")]
+        row["zones_at_release"] = cont[-1] if cont else ""
+    print(f"{key}: a {row['a']:.3f}, front {row['front_m']:.4f} m, runout {row['runout']:.3f} "
+          f"({run.wall_s:.0f} s wall)", flush=True)
+    return key, row
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=REPO / "results" / "validation" / "column_collapse")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    db = args.out / "collapse.json"
+    rows = json.loads(db.read_text()) if db.exists() else {}
+    todo = [(r, h) for r in sorted(RATIOS, reverse=True) for h in (False, True)
+            if f"a{r:g}_{'hybrid' if h else 'dem'}" not in rows]
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        for key, row in pool.map(lambda rh: run_one(args.out, *rh), todo):
+            rows[key] = row
+            db.write_text(json.dumps(rows, indent=2) + "\n")
+    for key, row in rows.items():  # measured again from the stored configurations (cheap)
+        row.update(measure(args.out / key, row))
+    db.write_text(json.dumps(rows, indent=2) + "\n")
+    here = Path(__file__).resolve().parent
+    small = {k: {kk: vv for kk, vv in v.items() if not kk.startswith("profile")} for k, v in rows.items()}
+    (here / "collapse.json").write_text(json.dumps(small, indent=2) + "\n")
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    aa = np.linspace(0.3, 4.5, 100)
+    ax1.fill_between(aa, 0.8 * lube(aa), 1.2 * lube(aa), color="0.85", label="Lube et al. 2005 +-20 %")
+    for hybrid, style in ((False, "ko"), (True, "rs")):
+        sel = sorted((r for r in rows.values() if r["hybrid"] == hybrid), key=lambda r: r["a"])
+        ax1.plot([r["a"] for r in sel], [r["runout"] for r in sel], style, label="hybrid" if hybrid else "DEM")
+    ax1.set_xlabel("a = H0 / L0")
+    ax1.set_ylabel("(L - L0) / L0")
+    ax1.legend()
+    for i, ratio in enumerate(RATIOS):
+        for hybrid, ls in ((False, "-"), (True, "--")):
+            r = rows.get(f"a{ratio:g}_{'hybrid' if hybrid else 'dem'}")
+            if r:
+                ax2.plot(np.array(r["profile_x"]) / L0, np.array(r["profile_h"]) / L0, ls, color=f"C{i}",
+                         label=f"a {ratio:g} {'hybrid' if hybrid else 'DEM'}")
+    ax2.set_xlabel("x / L0")
+    ax2.set_ylabel("deposit height / L0 (mass per 4 d bin over rho_b W 4 d)")
+    ax2.legend(fontsize=7)
+    fig.suptitle("Quasi-2D column collapse, L0 = 20 d, periodic thickness 12 d")
+    fig.tight_layout()
+    fig.savefig(here / "collapse.png", dpi=120)
+    for ratio in RATIOS:
+        d, h = rows.get(f"a{ratio:g}_dem"), rows.get(f"a{ratio:g}_hybrid")
+        if d and h:
+            print(f"a {ratio:g}: DEM {d['runout']:.3f}, hybrid {h['runout']:.3f} "
+                  f"({100 * (h['runout'] / d['runout'] - 1):+.1f} %), Lube {float(lube(np.array(d['a']))):.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
