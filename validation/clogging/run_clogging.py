@@ -74,8 +74,9 @@ def run_one(variant: str, seed: int, out: Path, tdischarge: float, quiet_s: floa
 
 
 def plot(rows: dict, out_png: Path) -> None:
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4), sharey=False)
-    for ax, variant in zip(axes, VARIANTS):
+    variants = [v for v in VARIANTS if any(r["variant"] == v for r in rows.values())]
+    fig, axes = plt.subplots(1, len(variants), figsize=(4.5 * len(variants), 4), squeeze=False)
+    for ax, variant in zip(axes[0], variants):
         for key, r in sorted(rows.items()):
             if r["variant"] != variant:
                 continue
@@ -87,7 +88,7 @@ def plot(rows: dict, out_png: Path) -> None:
         ax.set_xlabel("time since opening [s]")
         ax.set_ylabel("discharged mass [g]")
         ax.legend(fontsize=7)
-    fig.suptitle("Silo at D0/d = 3 (D0 = 9 mm, Ds = 54 mm, about 9 000 grains)")
+    fig.suptitle("Silo at D0/d = 3 (D0 = 9 mm, Ds = 54 mm, 9 018 grains)")
     fig.tight_layout()
     fig.savefig(out_png, dpi=120)
 
