@@ -93,31 +93,40 @@ TEST(TriangleSoupDistance, MatchesTheCubesSignedDistanceInTheBand) {
   EXPECT_NEAR(sdf.distance(Vector3d(1.03, 0.5, 1.04), n), std::hypot(0.03, 0.04), 0.01);
 }
 
+// A block of material points (ppc 2) falls under gravity onto a slip wall for `seconds` or `max_steps`
+// steps of half the stable time step, whichever ends first; returns the lowest point's height.
+double lowest_point_after_falling(std::shared_ptr<const mpm::WallGeometry> geom, double h, const double lo[3],
+                                  const double hi[3], const double blo[3], const double bhi[3], double seconds,
+                                  int max_steps) {
+  const bool per[3] = {false, false, false};
+  const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+  const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1000);
+  mpm::SolverParams sp;
+  sp.h = h;
+  sp.gravity[2] = -9.81;
+  mpm::Solver solver(sp, mat, dec);
+  mpm::Wall w;
+  w.geometry = std::move(geom);
+  w.contact = mpm::WallContact::Slip;
+  solver.add_wall(w);
+  mpm::ParticleStore store;
+  mpm::seed_box(store, dec, sp.origin, sp.h, 2, blo, bhi, mat.density);
+  auto p = store.views();
+  const double dt = 0.5 * solver.stable_time_step(p);
+  double t = 0.0;
+  for (int s = 0; s < max_steps && t < seconds; ++s, t += dt) solver.step(p, dt);
+  double zmin = 1e30;
+  for (std::size_t i = 0; i < p.count; ++i) zmin = std::min(zmin, p.x[i][2]);
+  return zmin;
+}
+
 TEST(TriangleSoupDistance, FloorFromTrianglesHoldsABlockLikeAHalfSpace) {
   // Two triangles spanning z = 0, winding counter-clockwise seen from above (+z is the material side).
   const std::vector<double> floor = {-1, -1, 0, 2, -1, 0, 2, 2, 0, -1, -1, 0, 2, 2, 0, -1, 2, 0};
   auto run = [&](std::shared_ptr<const mpm::WallGeometry> geom) {
     const double lo[3] = {-0.1, -0.1, -0.1}, hi[3] = {0.5, 0.5, 0.5};
-    const bool per[3] = {false, false, false};
-    const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
-    const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1000);
-    mpm::SolverParams sp;
-    sp.h = 0.02;
-    sp.gravity[2] = -9.81;
-    mpm::Solver solver(sp, mat, dec);
-    mpm::Wall w;
-    w.geometry = geom;
-    w.contact = mpm::WallContact::Slip;
-    solver.add_wall(w);
-    mpm::ParticleStore store;
     const double blo[3] = {0.1, 0.1, 0.0}, bhi[3] = {0.2, 0.2, 0.1};
-    mpm::seed_box(store, dec, sp.origin, sp.h, 2, blo, bhi, mat.density);
-    auto p = store.views();
-    const double dt = 0.5 * solver.stable_time_step(p);
-    for (int s = 0; s < 300; ++s) solver.step(p, dt);
-    double zmin = 1;
-    for (std::size_t i = 0; i < p.count; ++i) zmin = std::min(zmin, p.x[i][2]);
-    return zmin;
+    return lowest_point_after_falling(geom, 0.02, lo, hi, blo, bhi, 1e30, 300);
   };
   const double z_tri = run(std::make_shared<mpm::TriangleSoupDistance>(floor, 0.01, 0.06));
   const double z_half = run(std::make_shared<mpm::HalfSpace>(Vector3d(0, 0, 0), Vector3d(0, 0, 1)));
@@ -155,26 +164,9 @@ TEST(TriangleSoupDistance, AnOpenSurfaceIsNotSolidPastItsRim) {
 TEST(TriangleSoupDistance, MaterialFallsThroughAnOrificeAndRestsBesideIt) {
   auto lowest_after_fall = [](double x0) {
     const double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
-    const bool per[3] = {false, false, false};
-    const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
-    const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1000);
-    mpm::SolverParams sp;
-    sp.h = 0.05;
-    sp.gravity[2] = -9.81;
-    mpm::Solver solver(sp, mat, dec);
-    mpm::Wall w;
-    w.geometry = std::make_shared<mpm::TriangleSoupDistance>(plate_with_hole(0.1), 0.025, 0.15);
-    w.contact = mpm::WallContact::Slip;
-    solver.add_wall(w);
-    mpm::ParticleStore store;
     const double blo[3] = {x0 - 0.075, -0.075, 0.05}, bhi[3] = {x0 + 0.075, 0.075, 0.25};
-    mpm::seed_box(store, dec, sp.origin, sp.h, 2, blo, bhi, mat.density);
-    auto p = store.views();
-    const double dt = 0.5 * solver.stable_time_step(p);
-    for (double t = 0; t < 0.25; t += dt) solver.step(p, dt);
-    double zmin = 1;
-    for (std::size_t i = 0; i < p.count; ++i) zmin = std::min(zmin, p.x[i][2]);
-    return zmin;
+    return lowest_point_after_falling(std::make_shared<mpm::TriangleSoupDistance>(plate_with_hole(0.1), 0.025, 0.15),
+                                      0.05, lo, hi, blo, bhi, 0.25, 1 << 30);
   };
   // free fall from 0.05 m for 0.25 s would reach 0.05 - 0.31 = -0.26 m
   EXPECT_LT(lowest_after_fall(0.0), -0.15);
