@@ -1363,6 +1363,12 @@ void FixHybridCoupling::unpack_restart(int n, int nth) {
   double **extra = atom->extra;
   int m = 0;
   for (int k = 0; k < nth; ++k) m += static_cast<int>(extra[n][m]);
+  // A restart file of another version holds another number of per-atom values: refuse it rather than
+  // read the next fix's data as this one's.
+  if (static_cast<int>(extra[n][m]) != kState + 1)
+    deck_error_one(lmp, who(), "the restart file holds " + std::to_string(static_cast<int>(extra[n][m]) - 1) +
+                                   " per-atom values, this version " + std::to_string(kState) +
+                                   ": it was written by another version of liggghts-hybrid");
   std::memcpy(state_[n], &extra[n][m + 1], sizeof(double) * kState);
 }
 
