@@ -465,7 +465,7 @@ mpm::Decomposition FixHybridCoupling::host_decomposition() const {
 
 // The deck's granular walls bound the continuum, with the deck's wall friction coefficient.
 void FixHybridCoupling::build_walls() {
-  solver_->walls().clear();
+  solver_->clear_walls();
   const int ntypes = atom->ntypes;
   FixPropertyGlobal *mu = static_cast<FixPropertyGlobal *>(
       modify->find_fix_property("coefficientFriction", "property/global", "peratomtypepair", ntypes, ntypes, style));

@@ -39,18 +39,27 @@ CouplingSummary Coupling::scatter(const SparseGrid &mpm, const GrainViews &g, co
   CouplingSummary s;
   const double inv_h = 1.0 / h_;
   constexpr int W = K::width;
+  // Whether a stencil is covered depends on its first node only, and the host keeps its atoms sorted
+  // in space: consecutive grains mostly share a stencil, so the last answer is kept.
+  int last_base[3] = {0, 0, 0};
+  bool have_last = false, last_covered = false;
   for (std::size_t n = 0; n < g.count; ++n) {
     coupled[n] = 0;
     if (!candidate[n]) continue;
     const AxisWeights<K> st(g.x[n], origin_, inv_h);
-    bool covered = true;
-    for (int a = 0; a < W && covered; ++a)
-      for (int b = 0; b < W && covered; ++b)
-        for (int c = 0; c < W && covered; ++c) {
-          const int i = st.base[0] + a, j = st.base[1] + b, k = st.base[2] + c;
-          const GridNode *node = mpm.find(i, j, k);
-          covered = node && node->mass > 0.0;
-        }
+    const bool same = have_last && st.base[0] == last_base[0] && st.base[1] == last_base[1] && st.base[2] == last_base[2];
+    bool covered = same ? last_covered : true;
+    if (!same) {
+      for (int a = 0; a < W && covered; ++a)
+        for (int b = 0; b < W && covered; ++b)
+          for (int c = 0; c < W && covered; ++c) {
+            const GridNode *node = mpm.find(st.base[0] + a, st.base[1] + b, st.base[2] + c);
+            covered = node && node->mass > 0.0;
+          }
+      for (int d = 0; d < 3; ++d) last_base[d] = st.base[d];
+      have_last = true;
+      last_covered = covered;
+    }
     if (!covered) continue;
     coupled[n] = 1;
     ++s.coupled_grains;
@@ -59,8 +68,10 @@ CouplingSummary Coupling::scatter(const SparseGrid &mpm, const GrainViews &g, co
     for (int a = 0; a < W; ++a)
       for (int b = 0; b < W; ++b) {
         const double mab = m * st.w[0][a] * st.w[1][b];
+        GridNode *row[W];
+        grid_.touch_row<W>(st.base[0] + a, st.base[1] + b, st.base[2], row);
         for (int c = 0; c < W; ++c) {
-          GridNode &node = grid_.touch(st.base[0] + a, st.base[1] + b, st.base[2] + c);
+          GridNode &node = *row[c];
           const double wm = mab * st.w[2][c];
           node.mass += wm;
           node.momentum[0] += wm * v[0];
@@ -116,8 +127,10 @@ void Coupling::gather(GrainViews &g, const unsigned char *coupled, double positi
     for (int a = 0; a < W; ++a)
       for (int b = 0; b < W; ++b) {
         const double wab = st.w[0][a] * st.w[1][b];
+        const GridNode *row[W];
+        grid_.at_row<W>(st.base[0] + a, st.base[1] + b, st.base[2], row);
         for (int c = 0; c < W; ++c) {
-          const GridNode &node = grid_.at(st.base[0] + a, st.base[1] + b, st.base[2] + c);
+          const GridNode &node = *row[c];
           const double wt = wab * st.w[2][c];
           for (int d = 0; d < 3; ++d) dv[d] += wt * (node.velocity[d] - node.velocity_old[d]);
         }

@@ -37,9 +37,28 @@ Solver::Solver(const SolverParams &params, const DruckerPragerParams &material, 
 }
 
 void Solver::set_decomposition(const Decomposition &dec) {
+  const std::array<int, 3> lo = grid_.box_lo(), hi = grid_.box_hi();
   dec_ = dec;
   grid_.set_subdomain(dec_);
   exchange_.set_decomposition(dec_);
+  if (grid_.box_lo() != lo || grid_.box_hi() != hi) forget_wall_cache();
+}
+
+void Solver::forget_wall_cache() {
+  wall_cache_block_.clear();
+  wall_cache_.clear();
+}
+
+unsigned char &Solver::wall_state(int i, int j, int k) {
+  if (wall_cache_block_.size() != grid_.box_blocks()) wall_cache_block_.assign(grid_.box_blocks(), -1);
+  const std::size_t slot = grid_.box_slot(i, j, k);
+  int32_t &block = wall_cache_block_[slot / SparseGrid::kBlockNodes];
+  if (block < 0) {
+    block = static_cast<int32_t>(wall_cache_.size());
+    wall_cache_.emplace_back();
+    wall_cache_.back().fill(kWallUnknown);
+  }
+  return wall_cache_[block][slot % SparseGrid::kBlockNodes];
 }
 
 double Solver::stable_time_step(const ParticleViews &p) const {
@@ -127,11 +146,13 @@ void Solver::p2g(const ParticleViews &p) {
         // Affine momentum without the z part of dx, completed per node below.
         const double q0 = mv[0] + Q[0] * dxa + Q[1] * dxb, q1 = mv[1] + Q[3] * dxa + Q[4] * dxb,
                      q2 = mv[2] + Q[6] * dxa + Q[7] * dxb;
+        GridNode *row[W];
+        grid_.touch_row<W>(ax.base + a, ay.base + b, az.base, row);
         for (int c = 0; c < W; ++c) {
           const double dxc = az.dx0 + c * h;
           const double wt = wab * az.w[c];
           const double gx = gxab * az.w[c], gy = gyab * az.w[c], gz = wab * az.dw[c];
-          GridNode &node = grid_.touch(ax.base + a, ay.base + b, az.base + c);
+          GridNode &node = *row[c];
           node.mass += wt * m;
           node.momentum[0] += wt * (q0 + Q[2] * dxc);
           node.momentum[1] += wt * (q1 + Q[5] * dxc);
@@ -174,17 +195,25 @@ void Solver::apply_boundary_conditions() {
   // A node on the wall surface is constrained; the tolerance absorbs the round-off of sampled or
   // triangulated geometry (a distance of +1e-17 m at a node that lies on the plane).
   const double on_wall = 1e-6 * h;
+  bool any_at_rest = false;
+  for (const Wall &wall : walls_) any_at_rest |= wall.velocity.isZero();
   grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
     if (n.mass <= 0.0 || !grid_.owns(i, j, k)) return;
+    unsigned char *state = any_at_rest ? &wall_state(i, j, k) : nullptr;
     const Eigen::Vector3d xi(params_.origin[0] + i * h, params_.origin[1] + j * h, params_.origin[2] + k * h);
+    bool near_wall_at_rest = false;
     for (const Wall &wall : walls_) {
+      const bool at_rest = wall.velocity.isZero();
+      if (at_rest && *state == kClearOfWalls) continue;
       Eigen::Vector3d normal;
       if (wall.distance(xi, time_, normal) > on_wall) continue;
+      near_wall_at_rest |= at_rest;
       Eigen::Map<Eigen::Vector3d> v(n.velocity);
       const Eigen::Vector3d before = v;
       v = wall.constrain(v, normal);
       wall_impulse_ += n.mass * (v - before);
     }
+    if (state && *state == kWallUnknown) *state = near_wall_at_rest ? kNearWall : kClearOfWalls;
   });
 }
 
@@ -210,9 +239,11 @@ void Solver::g2p(ParticleViews &p, double dt) {
       for (int b = 0; b < W; ++b) {
         const double dxb = ay.dx0 + b * h;
         double r[3] = {0, 0, 0}, rd[3] = {0, 0, 0}, rx[3] = {0, 0, 0}, ro[3] = {0, 0, 0};
+        const GridNode *row[W];
+        grid_.at_row<W>(ax.base + a, ay.base + b, az.base, row);
         for (int c = 0; c < W; ++c) {
           const double wc = az.w[c], dwc = az.dw[c], xc = (az.dx0 + c * h) * wc;
-          const GridNode &node = grid_.at(ax.base + a, ay.base + b, az.base + c);
+          const GridNode &node = *row[c];
           const double *vi = node.velocity;
           for (int d = 0; d < 3; ++d) {
             r[d] += wc * vi[d];    // sum_c w_c v

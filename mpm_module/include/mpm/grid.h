@@ -73,6 +73,32 @@ class SparseGrid {
     locate(i, j, k, b, offset);
     return blocks_[table_[b]][offset];
   }
+  /// The W nodes (i, j, k + c), c < W, of one stencil row, allocating blocks on first touch. Nodes
+  /// consecutive in k are consecutive in a block: two locates at most instead of W.
+  template <int W>
+  void touch_row(int i, int j, int k, GridNode *(&row)[W]) {
+    const int in_block = kBlock - static_cast<int>(static_cast<unsigned>(k - box_lo_[2]) & 3u);
+    // Activating a block may move the pool: both blocks exist before any pointer is taken.
+    if (in_block < W) touch(i, j, k + in_block);
+    GridNode *first = &touch(i, j, k);
+    for (int c = 0; c < W && c < in_block; ++c) row[c] = first + c;
+    if (in_block < W) {
+      GridNode *next = const_cast<GridNode *>(&at(i, j, k + in_block));
+      for (int c = in_block; c < W; ++c) row[c] = next + (c - in_block);
+    }
+  }
+  /// The same for nodes whose blocks exist (read-only).
+  template <int W>
+  void at_row(int i, int j, int k, const GridNode *(&row)[W]) const {
+    const GridNode *first = &at(i, j, k);
+    const int in_block = kBlock - static_cast<int>(static_cast<unsigned>(k - box_lo_[2]) & 3u);
+    for (int c = 0; c < W && c < in_block; ++c) row[c] = first + c;
+    if (in_block < W) {
+      const GridNode *next = &at(i, j, k + in_block);
+      for (int c = in_block; c < W; ++c) row[c] = next + (c - in_block);
+    }
+  }
+
   /// Node at global index if it is in the box and its block exists, else nullptr.
   const GridNode *find(int i, int j, int k) const {
     if (!in_box(i, j, k)) return nullptr;
@@ -98,6 +124,16 @@ class SparseGrid {
           for (int z = 0; z < kBlock; ++z, ++n) f(c[0] + x, c[1] + y, c[2] + z, blk[n]);
     }
   }
+
+  /// Dense index of a node of the box (in_box required), fixed while the box is: for per-node data that
+  /// outlives one step, kept per block of box_blocks() blocks of kBlockNodes.
+  std::size_t box_slot(int i, int j, int k) const {
+    std::size_t b;
+    unsigned offset;
+    locate(i, j, k, b, offset);
+    return b * kBlockNodes + offset;
+  }
+  std::size_t box_blocks() const { return table_.size(); }
 
   std::size_t active_blocks() const { return active_.size(); }
   std::size_t allocated_bytes() const;

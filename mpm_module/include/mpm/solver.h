@@ -5,6 +5,8 @@
 /// point-to-point ghost exchange; the only collective is the one-number reduction of stable_time_step.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "mpm/boundary.h"
@@ -41,8 +43,15 @@ class Solver {
 
   /// The subdomain changed (shrink-wrapped box, deformation): rebuilds the grid's index ranges.
   void set_decomposition(const Decomposition &dec);
-  void add_wall(const Wall &wall) { walls_.push_back(wall); }
-  std::vector<Wall> &walls() { return walls_; }
+  void add_wall(const Wall &wall) {
+    walls_.push_back(wall);
+    forget_wall_cache();
+  }
+  void clear_walls() {
+    walls_.clear();
+    forget_wall_cache();
+  }
+  const std::vector<Wall> &walls() const { return walls_; }
 
   /// Largest stable step over all ranks: cfl h / (c + |v|max). One MPI_Allreduce of one double.
   double stable_time_step(const ParticleViews &p) const;
@@ -83,6 +92,11 @@ class Solver {
   template <class K> void p2g(const ParticleViews &p);
   template <class K> void g2p(ParticleViews &p, double dt);
   void check_point_in_reach(const double x[3]) const;
+  void forget_wall_cache();
+  /// The wall state of a node for the walls at rest, kept across steps (their distance field does not
+  /// change): most nodes are far from every wall, and a mesh wall's distance costs interpolations.
+  unsigned char &wall_state(int i, int j, int k);
+  static constexpr unsigned char kWallUnknown = 0, kClearOfWalls = 1, kNearWall = 2;
 
   SolverParams params_;
   DruckerPrager material_;
@@ -90,6 +104,8 @@ class Solver {
   SparseGrid grid_;
   GridExchange exchange_;
   std::vector<Wall> walls_;
+  std::vector<int32_t> wall_cache_block_;  ///< per box block: index into wall_cache_, or -1
+  std::vector<std::array<unsigned char, SparseGrid::kBlockNodes>> wall_cache_;
   Eigen::Vector3d wall_impulse_ = Eigen::Vector3d::Zero();
   double time_ = 0.0;
 };
