@@ -115,12 +115,17 @@ void GridExchange::reverse_sweeps(SparseGrid &g, int record, Take &&take, Add &&
       const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
       send_.clear();
       const int shift = wrap_shift(dec_, g, d, side);
-      g.for_each_node([&](int i, int j, int k, GridNode &n) {
-        const int idx[3] = {i, j, k};
-        const bool in_slab = side == 0 ? idx[d] < g.owned_lo()[d] : idx[d] >= g.owned_hi()[d];
-        if (!in_slab) return;
-        for (int e = 0; e < d; ++e)
-          if (idx[e] < g.owned_lo()[e] || idx[e] >= g.owned_hi()[e]) return;
+      // The slab: beyond the owned range along d, owned along the axes already swept, the box elsewhere.
+      std::array<int, 3> lo = g.box_lo(), hi = g.box_hi();
+      for (int e = 0; e < d; ++e) {
+        lo[e] = g.owned_lo()[e];
+        hi[e] = g.owned_hi()[e];
+      }
+      if (side == 0)
+        hi[d] = g.owned_lo()[d];
+      else
+        lo[d] = g.owned_hi()[d];
+      g.for_each_node_in(lo, hi, [&](int i, int j, int k, GridNode &n) {
         const std::size_t at = send_.size();
         int s[3] = {i, j, k};
         s[d] += shift;
@@ -151,13 +156,20 @@ void GridExchange::forward_sweeps(SparseGrid &g, int record, Put &&put, Get &&ge
       send_.clear();
       const int shift = wrap_shift(dec_, g, d, side);
       if (to != MPI_PROC_NULL) {
-        g.for_each_node([&](int i, int j, int k, GridNode &n) {
-          const int idx[3] = {i, j, k};
-          if (idx[d] < g.owned_lo()[d] || idx[d] >= g.owned_hi()[d]) return;
-          const bool near = side == 0 ? idx[d] < g.owned_lo()[d] + w : idx[d] >= g.owned_hi()[d] - w;
-          if (!near) return;
-          for (int e = 0; e < d; ++e)
-            if (idx[e] < g.owned_lo()[e] || idx[e] >= g.owned_hi()[e]) return;
+        // Owned nodes within w of the face along d, owned along the axes swept before, the box elsewhere.
+        std::array<int, 3> lo = g.box_lo(), hi = g.box_hi();
+        for (int e = 0; e < d; ++e) {
+          lo[e] = g.owned_lo()[e];
+          hi[e] = g.owned_hi()[e];
+        }
+        if (side == 0) {
+          lo[d] = g.owned_lo()[d];
+          hi[d] = std::min(g.owned_lo()[d] + w, g.owned_hi()[d]);
+        } else {
+          lo[d] = std::max(g.owned_hi()[d] - w, g.owned_lo()[d]);
+          hi[d] = g.owned_hi()[d];
+        }
+        g.for_each_node_in(lo, hi, [&](int i, int j, int k, GridNode &n) {
           const std::size_t at = send_.size();
           int s[3] = {i, j, k};
           s[d] += shift;

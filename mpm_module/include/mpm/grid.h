@@ -135,6 +135,25 @@ class SparseGrid {
   }
   std::size_t box_blocks() const { return table_.size(); }
 
+  /// The same, for the nodes with lo <= (i, j, k) < hi only; blocks outside the range are skipped whole.
+  template <class F>
+  void for_each_node_in(const std::array<int, 3> &lo, const std::array<int, 3> &hi, F &&f) {
+    for (std::size_t a = 0; a < active_.size(); ++a) {
+      const std::array<int, 3> &c = active_origin_[a];
+      if (c[0] >= hi[0] || c[0] + kBlock <= lo[0] || c[1] >= hi[1] || c[1] + kBlock <= lo[1] || c[2] >= hi[2] ||
+          c[2] + kBlock <= lo[2])
+        continue;
+      auto &blk = blocks_[active_ids_[a]];
+      int n = 0;
+      for (int x = 0; x < kBlock; ++x)
+        for (int y = 0; y < kBlock; ++y)
+          for (int z = 0; z < kBlock; ++z, ++n) {
+            const int i = c[0] + x, j = c[1] + y, k = c[2] + z;
+            if (i >= lo[0] && i < hi[0] && j >= lo[1] && j < hi[1] && k >= lo[2] && k < hi[2]) f(i, j, k, blk[n]);
+          }
+    }
+  }
+
   std::size_t active_blocks() const { return active_.size(); }
   std::size_t allocated_bytes() const;
 
