@@ -320,7 +320,6 @@ void FixHybridCoupling::init() {
   } catch (const mpm::DomainError &e) {
     cell_error(e);
   }
-  build_walls();
   if (oracle_on_ && !oracle_) {
     try {
       oracle_ = std::make_unique<mpm::ZoneOracle>(oracle_params_, host_decomposition());
@@ -614,6 +613,9 @@ void FixHybridCoupling::follow_decomposition() {
 
 void FixHybridCoupling::setup(int) {
   follow_decomposition();
+  // In setup, not init: LIGGGHTS distributes a mesh's triangles over the ranks in its own setup, so at
+  // init of the first run after read_restart a mesh is not yet where the atoms are.
+  build_walls();
   refresh_zone_output();
   check_time_step();
   // Group membership of each DEM type's grains (integrator, gravity, walls), for grains made later.
