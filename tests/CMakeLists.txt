@@ -41,6 +41,7 @@ lh_pytest(deck.silo test_silo_deck.py 2)
 lh_pytest(hybrid.column test_hybrid_column.py 2)
 lh_pytest(hybrid.bad_input test_hybrid_bad_input.py 2)
 lh_pytest(hybrid.periodic test_hybrid_periodic.py 2)
+lh_pytest(hybrid.restart test_hybrid_restart.py 2)
 lh_pytest(python.ctypes_driver test_python_driver.py 2)
 
 # --- mpm_module under MPI: the same column on 1, 2 and 4 ranks matches a serial run --------------

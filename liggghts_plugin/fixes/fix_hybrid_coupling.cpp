@@ -327,6 +327,11 @@ void FixHybridCoupling::init() {
       cell_error(e);
     }
   }
+  // Labels from a restart file carry the hysteresis into the first conversion after it.
+  if (oracle_ && !restored_labels_.empty()) {
+    oracle_->restore_labels(restored_labels_);
+    restored_labels_.clear();
+  }
 
   stress_ = modify->find_compute_id(stress_id_.c_str());
   // The setup step's contact stress is needed when a conversion comes right after it.
@@ -634,9 +639,12 @@ void FixHybridCoupling::setup(int) {
     next_conversion_ = update->ntimestep + 1;
     next_reneighbor = next_conversion_;
   } else if (every_ > 0 && next_conversion_ > update->ntimestep) {
-    // a later run keeps the schedule of the earlier one
+    // a later run, or a run from a restart file, keeps the schedule of the earlier one
     next_reneighbor = next_conversion_;
-    if (next_conversion_ - 1 == update->ntimestep) stash_contact_stress();
+    if (next_conversion_ - 1 == update->ntimestep)
+      stash_contact_stress();
+    else
+      stress_->addstep(next_conversion_ - 1);
   } else if (every_ > 0) {
     schedule_next_conversion();
   } else {
@@ -854,6 +862,12 @@ void FixHybridCoupling::pre_exchange() {
   if (next_conversion_ < 0 || update->ntimestep != next_conversion_) return;
   const Clock::time_point t0 = Clock::now();
   if (oracle_) run_oracle();
+  // The dart throws of each conversion draw from a stream seeded by the step (and rank), so that a run
+  // from a restart file throws the same darts as the run that wrote it.
+  if (random_) {
+    double where[3] = {static_cast<double>(update->ntimestep), static_cast<double>(comm->me), 0.0};
+    random_->reset(seed_, where);
+  }
   convert_by_labels();
   conversion_seconds_ += seconds_since(t0);
   conversion_pending_ = false;
@@ -1374,18 +1388,58 @@ void FixHybridCoupling::unpack_restart(int n, int nth) {
   std::memcpy(state_[n], &extra[n][m + 1], sizeof(double) * kState);
 }
 
+// Global restart record, version 3: {3, conversion pending, conversions so far, step of the next
+// conversion, number of oracle labels, then i j k label of each cell}. Version 2 (before the schedule
+// and the labels were kept) was {2, pending, conversions}.
+namespace {
+constexpr double kRestartVersion = 3;
+}
+
 void FixHybridCoupling::write_restart(FILE *fp) {
+  // Every rank's oracle labels, gathered where the file is written.
+  std::vector<double> mine;
+  if (oracle_)
+    for (const auto &kv : oracle_->owned_labels())
+      mine.insert(mine.end(), {static_cast<double>(kv.first.i), static_cast<double>(kv.first.j),
+                               static_cast<double>(kv.first.k), static_cast<double>(static_cast<int>(kv.second))});
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(comm->nprocs, 0), offsets(comm->nprocs, 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
+  std::vector<double> all;
+  if (comm->me == 0) {
+    int total = 0;
+    for (int p = 0; p < comm->nprocs; ++p) {
+      offsets[p] = total;
+      total += counts[p];
+    }
+    all.resize(static_cast<std::size_t>(total));
+  }
+  MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, world);
   if (comm->me != 0) return;
-  const double list[3] = {2, conversion_pending_ ? 1.0 : 0.0, static_cast<double>(conversions_total_)};
-  const int size = sizeof list;
+  std::vector<double> list = {kRestartVersion, conversion_pending_ ? 1.0 : 0.0, static_cast<double>(conversions_total_),
+                              static_cast<double>(next_conversion_), static_cast<double>(all.size() / 4)};
+  list.insert(list.end(), all.begin(), all.end());
+  const int size = static_cast<int>(list.size() * sizeof(double));
   std::fwrite(&size, sizeof(int), 1, fp);
-  std::fwrite(list, sizeof list, 1, fp);
+  std::fwrite(list.data(), sizeof(double), list.size(), fp);
 }
 
 void FixHybridCoupling::restart(char *buf) {
   const double *list = reinterpret_cast<const double *>(buf);
+  if (list[0] != 2 && list[0] != kRestartVersion)
+    deck_error(lmp, who(), "the restart file's global record has version " + std::to_string(list[0]) +
+                               ", this version reads 2 and 3: it was written by another version of liggghts-hybrid");
   conversion_pending_ = list[1] != 0.0;
   conversions_total_ = static_cast<long>(list[2]);
+  if (list[0] == 2) return;  // no schedule, no labels: the next conversion is `every` steps after the restart
+  next_conversion_ = static_cast<LAMMPS_NS::bigint>(list[3]);
+  const long nlabels = static_cast<long>(list[4]);
+  restored_labels_.clear();
+  for (long c = 0; c < nlabels; ++c) {
+    const double *r = list + 5 + 4 * c;
+    restored_labels_.emplace_back(mpm::CellIndex{static_cast<long>(r[0]), static_cast<long>(r[1]), static_cast<long>(r[2])},
+                                  static_cast<mpm::Zone>(static_cast<int>(r[3])));
+  }
 }
 
 // Global diagnostics for thermo_style: f_ID[1..29] (doc/fix_hybrid_coupling.md).

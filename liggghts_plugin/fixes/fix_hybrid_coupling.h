@@ -162,6 +162,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::unique_ptr<mpm::Solver> solver_;
   std::unique_ptr<mpm::Coupling> coupling_;
   std::unique_ptr<mpm::ZoneOracle> oracle_;  // kept across runs: its labels carry the hysteresis
+  std::vector<std::pair<mpm::CellIndex, mpm::Zone>> restored_labels_;  // from a restart file, until init
   std::vector<double> grain_volume_;
   struct CellKeyHash {
     std::size_t operator()(const CellKey &c) const { return mpm::CellIndexHash()(mpm::CellIndex{c.i, c.j, c.k}); }

@@ -112,18 +112,42 @@ bool ZoneOracle::sample(const double *x, double &distance, double &phi, double &
   return true;
 }
 
+bool ZoneOracle::cell_centre_owned(const CellIndex &c) const {
+  const long idx[3] = {c.i, c.j, c.k};
+  for (int d = 0; d < 3; ++d) {
+    const double x = params_.origin[d] + (idx[d] + 0.5) * params_.h;
+    if (!(x >= dec_.sublo[d] && x < dec_.subhi[d])) return false;
+  }
+  return true;
+}
+
+// As label_cells labels them: every level-set node of the cell in the box.
+bool ZoneOracle::cell_in_box(const CellIndex &c) const {
+  const long r = params_.refine;
+  const long idx[3] = {c.i, c.j, c.k};
+  for (int d = 0; d < 3; ++d)
+    if (idx[d] * r < grid_.box_lo()[d] || idx[d] * r + r > grid_.box_hi()[d]) return false;
+  return true;
+}
+
 std::array<long, 3> ZoneOracle::owned_counts() const {
   std::array<long, 3> count = {0, 0, 0};
-  for (const auto &kv : labels_) {
-    const long c[3] = {kv.first.i, kv.first.j, kv.first.k};
-    bool mine = true;
-    for (int d = 0; d < 3 && mine; ++d) {
-      const double x = params_.origin[d] + (c[d] + 0.5) * params_.h;
-      mine = x >= dec_.sublo[d] && x < dec_.subhi[d];
-    }
-    if (mine) ++count[static_cast<int>(kv.second)];
-  }
+  for (const auto &kv : labels_)
+    if (cell_centre_owned(kv.first)) ++count[static_cast<int>(kv.second)];
   return count;
+}
+
+std::vector<std::pair<CellIndex, Zone>> ZoneOracle::owned_labels() const {
+  std::vector<std::pair<CellIndex, Zone>> out;
+  for (const auto &kv : labels_)
+    if (cell_centre_owned(kv.first)) out.emplace_back(kv.first, kv.second);
+  return out;
+}
+
+void ZoneOracle::restore_labels(const std::vector<std::pair<CellIndex, Zone>> &labels) {
+  labels_.clear();
+  for (const auto &kv : labels)
+    if (cell_in_box(kv.first)) labels_.emplace(kv.first, kv.second);
 }
 
 void ZoneOracle::update(const OracleInput &in, const std::function<double(const double *)> &wall_distance) {

@@ -178,6 +178,31 @@ TEST(ZoneOracle, NoCellGoesStraightBetweenDiscreteAndContinuum) {
   EXPECT_EQ(oracle.label_at(mid), mpm::Zone::continuum);
 }
 
+// A restart file carries the labels: an oracle that restores them applies the same hysteresis as the
+// one that computed them, and one that starts without them does not.
+TEST(ZoneOracle, RestoredLabelsCarryTheHysteresis) {
+  const double L = 0.08, delta = 0.02;
+  Elements thick, thin;
+  thick.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; });
+  thin.lattice(0.16, 0.16, 0.16, [](double, double, double) { return true; });
+  const double mid[3] = {0.02, 0.02, 3.5 * kH};  // continuum in the thick slab, discrete in the thin one
+  auto in_thick = thick.input(), in_thin = thin.input();
+  mpm::ZoneOracle before(params(L, delta), column_box());
+  before.update(in_thick);
+  ASSERT_EQ(before.label_at(mid), mpm::Zone::continuum);
+  const auto saved = before.owned_labels();
+  EXPECT_EQ(static_cast<long>(saved.size()), before.owned_counts()[0] + before.owned_counts()[1] + before.owned_counts()[2]);
+
+  mpm::ZoneOracle restored(params(L, delta), column_box()), fresh(params(L, delta), column_box());
+  restored.restore_labels(saved);
+  EXPECT_EQ(restored.label_at(mid), mpm::Zone::continuum);
+  EXPECT_EQ(restored.owned_counts(), before.owned_counts());
+  restored.update(in_thin);
+  fresh.update(in_thin);
+  EXPECT_EQ(restored.label_at(mid), mpm::Zone::hybrid);  // as `before` would: one period as hybrid
+  EXPECT_EQ(fresh.label_at(mid), mpm::Zone::discrete);   // no history, no hysteresis
+}
+
 TEST(ZoneOracle, MaterialPointsAreDense) {
   // A slab of points under a layer of grains: the points' region counts as dense whatever their mass,
   // so the depth is measured from the grains' top only.

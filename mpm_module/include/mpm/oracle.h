@@ -34,6 +34,8 @@
 #include <cstdint>
 #include <functional>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "mpm/decomposition.h"
 #include "mpm/grid.h"
@@ -104,6 +106,11 @@ class ZoneOracle {
   double mean_rate() const { return mean_rate_; }  ///< <gdot> of the last update (oracle 2)
   /// Cells of each label whose centre lies in this rank's subdomain (each cell counted by one rank).
   std::array<long, 3> owned_counts() const;
+  /// The labels of those cells, for a restart file.
+  std::vector<std::pair<CellIndex, Zone>> owned_labels() const;
+  /// Labels of an earlier update (from a restart file, any rank's cells): the next update applies the
+  /// hysteresis to them. Keeps the cells wholly within this rank's box; call after set_decomposition.
+  void restore_labels(const std::vector<std::pair<CellIndex, Zone>> &labels);
 
  private:
   void bin(const OracleInput &in);
@@ -111,6 +118,8 @@ class ZoneOracle {
   void strain_rate_and_localization();
   void interface_distance(const std::function<double(const double *)> &wall_distance);
   void label_cells();
+  bool cell_centre_owned(const CellIndex &c) const;
+  bool cell_in_box(const CellIndex &c) const;
 
   OracleParams params_;
   Decomposition dec_;

@@ -1,0 +1,58 @@
+"""Restart of the whole hybrid state (tests/decks/hybrid_restart.in). A run writes a restart file in the
+middle of a hybrid run with the zone oracle, stress training and conversions, and goes on; a second
+run reads the file, defines the same fixes and runs to the same step. Between them lie five
+conversions: the first enriches the bottom layer and holds its cells for stress training, the next
+three keep them held, the last releases them. The continuation agrees only if the per-atom MPM state,
+the conversion schedule, the dart throws' random stream, the contact-stress tally and the walls (a
+mesh floor) are all in place after the restart. On the same number of ranks LIGGGHTS restores the atoms
+in their order, so the two runs are identical (measured: every position and velocity equal after 2400
+steps); the test allows 1e-12 m and 1e-12 m/s, round-off of one step, where a missing piece of state
+gives differences of 1e-4 m/s and more within one step (the mesh floor missing at the first run after a
+restart did)."""
+import re
+
+import numpy as np
+
+from conftest import DECKS, HYBRID, run, thermo_table
+
+
+def phase(workdir, reading, np_, extra=()):
+    res = run(HYBRID, ["-in", str(DECKS / "hybrid_restart.in"), "-var", "decks", str(DECKS), "-var", "reading",
+                       str(reading), "-log", f"log.{reading}", *extra], np_, workdir)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    m = re.search(r"^RESTART_SUMMARY (.*)$", out, re.M)
+    assert m, out[-3000:]
+    cells = m.group(1).split()
+    summary = {k: float(v) for k, v in zip(cells[0::2], cells[1::2])}
+    data = np.loadtxt(workdir / "final.txt", skiprows=9, ndmin=2)
+    return summary, out, data
+
+
+def test_a_run_from_a_restart_file_continues_the_hybrid_run(workdir):
+    write_dir, read_dir = workdir / "write", workdir / "read"
+    write_dir.mkdir()
+    read_dir.mkdir()
+    ref, ref_out, ref_atoms = phase(write_dir, 0, 2)
+    restart = write_dir / "hybrid.restart"
+    assert restart.exists()
+    cont, cont_out, cont_atoms = phase(read_dir, 1, 2, ["-var", "restartfile", str(restart)])
+    assert cont["step"] == ref["step"]
+    # the conversions after the restart did something: grains were enriched, cells held for training
+    # and released again
+    assert ref["discrete"] > 100 and ref["twins"] > 100 and ref["points"] > 100, ref
+    held = [r["hst[29]"] for r in thermo_table(ref_out) if "hst[29]" in r and r["Step"] > 12900]  # LIGGGHTS drops "c_"
+    assert max(held) > 0 and held[-1] == 0, held
+    for key in ("discrete", "twins", "points", "held"):
+        assert cont[key] == ref[key], (key, cont[key], ref[key])
+    assert abs(cont["mass"] - ref["mass"]) <= 1e-12 * ref["mass"]
+    # the same atoms (tags of the grains made after the restart included), of the same types and masses
+    assert cont_atoms.shape == ref_atoms.shape
+    assert np.array_equal(cont_atoms[:, 0], ref_atoms[:, 0])
+    assert np.array_equal(cont_atoms[:, 1], ref_atoms[:, 1])
+    assert np.allclose(cont_atoms[:, 8], ref_atoms[:, 8], rtol=1e-12, atol=0.0)
+    dx = np.abs(cont_atoms[:, 2:5] - ref_atoms[:, 2:5]).max()
+    dv = np.abs(cont_atoms[:, 5:8] - ref_atoms[:, 5:8]).max()
+    assert dx <= 1e-12 and dv <= 1e-12, (dx, dv)
+    # the continuum's load on the floor
+    assert abs(cont["mpm_floor"] - ref["mpm_floor"]) <= 1e-9 * abs(ref["mpm_floor"]), (cont["mpm_floor"], ref["mpm_floor"])
