@@ -29,6 +29,7 @@
 #include "primitive_wall.h"
 #include "random_park.h"
 #include "region.h"
+#include "multi_vector_container.h"
 #include "tri_mesh.h"
 #include "update.h"
 
@@ -470,6 +471,7 @@ mpm::Decomposition FixHybridCoupling::host_decomposition() const {
 // The deck's granular walls bound the continuum, with the deck's wall friction coefficient.
 void FixHybridCoupling::build_walls() {
   solver_->clear_walls();
+  moving_meshes_.clear();
   const int ntypes = atom->ntypes;
   FixPropertyGlobal *mu = static_cast<FixPropertyGlobal *>(
       modify->find_fix_property("coefficientFriction", "property/global", "peratomtypepair", ntypes, ntypes, style));
@@ -477,10 +479,11 @@ void FixHybridCoupling::build_walls() {
   for (int t = 1; t <= ntypes && !grain_type; ++t)
     if (twin_of_[t]) grain_type = t;
   auto make_wall = [&](std::shared_ptr<const mpm::WallGeometry> g, int wall_type,
-                       const Eigen::Vector3d &velocity = Eigen::Vector3d::Zero()) {
+                       const Eigen::Vector3d &velocity = Eigen::Vector3d::Zero(), bool moved_by_host = false) {
     mpm::Wall w;
     w.geometry = std::move(g);
     w.velocity = velocity;
+    w.moved_by_host = moved_by_host;
     w.contact = mpm::WallContact::Coulomb;
     w.friction = mu->compute_array(wall_type - 1, grain_type - 1);
     solver_->add_wall(w);
@@ -561,9 +564,10 @@ void FixHybridCoupling::build_walls() {
       for (int m = 0; m < wall->n_meshes(); ++m) {
         FixMeshSurface *mesh = wall->mesh_list()[m];
         TriMesh *tm = mesh->triMesh();
-        if (tm->isMoving())
+        if (tm->isRotating() || tm->isScaling())
           deck_error(lmp, who(), std::string("fix ") + mesh->id +
-                                     ": moving meshes do not bound the continuum in this version");
+                                     ": a rotating or scaling mesh does not bound the continuum in this version "
+                                     "(translating ones do: move/mesh linear, linear/variable, wiggle, viblin)");
         std::vector<double> local;
         for (int t = 0; t < tm->sizeLocal(); ++t)
           for (int j = 0; j < 3; ++j) {
@@ -579,9 +583,35 @@ void FixHybridCoupling::build_walls() {
         std::vector<double> all(offsets.back() + counts.back());
         MPI_Allgatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, world);
         const double h = solver_params_.h;
-        make_wall(std::make_shared<mpm::TriangleSoupDistance>(all, 0.5 * h, 3.0 * h), mesh->atomTypeWall());
+        make_wall(std::make_shared<mpm::TriangleSoupDistance>(all, 0.5 * h, 3.0 * h), mesh->atomTypeWall(),
+                  Eigen::Vector3d::Zero(), tm->isMoving());
+        // A translating mesh: its distance field, sampled where it is now, follows its displacement.
+        if (tm->isMoving()) moving_meshes_.push_back(MovingMesh{solver_->walls().size() - 1, tm});
       }
     }
+  }
+}
+
+// LIGGGHTS has moved the meshes in this step's initial_integrate, by their node velocity (fix move/mesh
+// sets it every step) times dt: the walls follow by the same amount. One reduction per moving mesh.
+void FixHybridCoupling::follow_moving_meshes() {
+  for (MovingMesh &mm : moving_meshes_) {
+    double local[4] = {0, 0, 0, 0}, sum[4];
+    auto *v = mm.mesh->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
+    if (v) {
+      double ***vn = v->begin();
+      for (int e = 0; e < mm.mesh->sizeLocal(); ++e)
+        for (int j = 0; j < 3; ++j) {
+          for (int d = 0; d < 3; ++d) local[d] += vn[e][j][d];
+          local[3] += 1.0;
+        }
+    }
+    MPI_Allreduce(local, sum, 4, MPI_DOUBLE, MPI_SUM, world);
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+    if (sum[3] > 0)
+      for (int d = 0; d < 3; ++d) velocity[d] = sum[d] / sum[3];
+    mm.displacement += velocity * update->dt;
+    solver_->move_wall(mm.wall, velocity, mm.displacement - velocity * solver_->time());
   }
 }
 
@@ -684,6 +714,7 @@ void FixHybridCoupling::end_of_step() {
   solver_->reset_wall_impulse();
   try {
     mpm_particles_to_grid();
+    follow_moving_meshes();
     mpm_grid_update_and_walls();
     const Clock::time_point tc = Clock::now();
     couple_grains();

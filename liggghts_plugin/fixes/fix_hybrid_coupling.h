@@ -25,6 +25,7 @@ namespace LAMMPS_NS {
 class Compute;
 class FixWallGran;
 class RanPark;
+class TriMesh;
 }  // namespace LAMMPS_NS
 
 namespace liggghts_hybrid {
@@ -96,6 +97,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   void check_host_configuration();
   void read_gravity();
   void build_walls();
+  void follow_moving_meshes();
   mpm::Decomposition host_decomposition() const;
   void follow_decomposition();
   [[noreturn]] void cell_error(const mpm::DomainError &e);
@@ -163,6 +165,12 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::unique_ptr<mpm::Coupling> coupling_;
   std::unique_ptr<mpm::ZoneOracle> oracle_;  // kept across runs: its labels carry the hysteresis
   std::vector<std::pair<mpm::CellIndex, mpm::Zone>> restored_labels_;  // from a restart file, until init
+  struct MovingMesh {
+    std::size_t wall;             // index in the solver's walls
+    LAMMPS_NS::TriMesh *mesh;
+    Eigen::Vector3d displacement = Eigen::Vector3d::Zero();  // since its distance field was sampled
+  };
+  std::vector<MovingMesh> moving_meshes_;
   std::vector<double> grain_volume_;
   struct CellKeyHash {
     std::size_t operator()(const CellKey &c) const { return mpm::CellIndexHash()(mpm::CellIndex{c.i, c.j, c.k}); }

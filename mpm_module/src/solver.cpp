@@ -196,14 +196,14 @@ void Solver::apply_boundary_conditions() {
   // triangulated geometry (a distance of +1e-17 m at a node that lies on the plane).
   const double on_wall = 1e-6 * h;
   bool any_at_rest = false;
-  for (const Wall &wall : walls_) any_at_rest |= wall.velocity.isZero();
+  for (const Wall &wall : walls_) any_at_rest |= wall.at_rest();
   grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
     if (n.mass <= 0.0 || !grid_.owns(i, j, k)) return;
     unsigned char *state = any_at_rest ? &wall_state(i, j, k) : nullptr;
     const Eigen::Vector3d xi(params_.origin[0] + i * h, params_.origin[1] + j * h, params_.origin[2] + k * h);
     bool near_wall_at_rest = false;
     for (const Wall &wall : walls_) {
-      const bool at_rest = wall.velocity.isZero();
+      const bool at_rest = wall.at_rest();
       if (at_rest && *state == kClearOfWalls) continue;
       Eigen::Vector3d normal;
       if (wall.distance(xi, time_, normal) > on_wall) continue;

@@ -92,6 +92,10 @@ DECK_CASES = {
                                 ["fix hyb", "keyword 'twin' value '1 2'", "youngsModulus of type 2"]),
     "integrator_on_all": ("fix integr grains nve/sphere", "fix integr all nve/sphere",
                           ["fix hyb", "fix integr (nve/sphere) integrates group all"]),
+    # a translating mesh follows the continuum's walls; a rotating one is refused, not frozen in place
+    "rotating_floor_mesh": ("meshes floormesh\n", "meshes floormesh\nfix spin all move/mesh mesh floormesh rotate "
+                            "origin 0.0 0.0 0.0 axis 0.0 0.0 1.0 period 1.0\n",
+                            ["fix hyb", "fix floormesh: a rotating or scaling mesh does not bound the continuum"]),
 }
 
 

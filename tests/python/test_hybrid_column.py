@@ -157,3 +157,26 @@ def test_sliding_floor_drags_the_continuum(workdir, np):
     m = re.search(r"^SLIDING_SUMMARY mode 1 vfloor (\S+) vmean (\S+)", out, re.M)
     assert m, out[-3000:]
     assert float(m.group(2)) == pytest.approx(float(m.group(1)), rel=0.01)
+
+
+@pytest.mark.parametrize("np", [1, 2])
+def test_rising_floor_mesh_lifts_the_continuum(workdir, np):
+    """A translating mesh (fix move/mesh linear) bounds the continuum where the mesh is now: an
+    all-continuum layer on a floor mesh that rises at 0.05 m/s for 0.05 s rises with it by vz t = 2.5 mm
+    (a distance field left where the mesh started lets the floor pass through the layer: dz ~ 0). The
+    layer must first take up the floor's speed (an elastic wave crosses it in 0.3 ms) and its centre
+    lags by that start-up: within 3 % of vz t. With the floor still, the centre stays within 1 % of it."""
+    out = {}
+    for lift in (1, 0):
+        res = run(HYBRID, ["-in", str(DECKS / "hybrid_moving_floor.in"), "-var", "decks", str(DECKS),
+                           "-var", "lift", str(lift), "-log", f"log.lift{lift}"], np, workdir)
+        text = res.stdout + res.stderr
+        assert res.returncode == 0, text[-3000:]
+        m = re.search(r"^MOVING_SUMMARY lift \S+ vz (\S+) tlift (\S+) dz (\S+) vzmean (\S+) points (\S+)", text, re.M)
+        assert m, text[-3000:]
+        out[lift] = [float(g) for g in m.groups()]
+    vz, tlift, dz, vzmean, points = out[1]
+    assert points > 100
+    assert dz == pytest.approx(vz * tlift, rel=0.03), (dz, vz * tlift)
+    assert vzmean == pytest.approx(vz, rel=0.03), vzmean
+    assert abs(out[0][2]) < 0.01 * vz * tlift, out[0]

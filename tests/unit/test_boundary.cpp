@@ -1,6 +1,7 @@
 // Walls: contact laws, moving walls, triangle-soup signed distance; grid memory follows the material.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "mpm/boundary.h"
@@ -132,6 +133,67 @@ TEST(TriangleSoupDistance, FloorFromTrianglesHoldsABlockLikeAHalfSpace) {
   const double z_half = run(std::make_shared<mpm::HalfSpace>(Vector3d(0, 0, 0), Vector3d(0, 0, 1)));
   EXPECT_GT(z_tri, 0.0);  // did not fall through
   EXPECT_NEAR(z_tri, z_half, 1e-9);
+}
+
+// The solver remembers which nodes the walls at rest leave free. A wall added later must still act on
+// them, and a wall the host moves (a translating mesh) is evaluated where it is at every step.
+TEST(SolverWalls, RememberedFreeNodesDoNotHideANewOrAMovingWall) {
+  const double lo[3] = {-0.1, -0.1, -0.2}, hi[3] = {0.5, 0.5, 0.5};
+  const double blo[3] = {0.1, 0.1, 0.05}, bhi[3] = {0.2, 0.2, 0.15};
+  const bool per[3] = {false, false, false};
+  const auto dec = mpm::make_brick_decomposition(MPI_COMM_SELF, lo, hi, per);
+  const mpm::DruckerPragerParams mat = test_fixtures::granular(1e5, 1000);
+  mpm::SolverParams sp;
+  sp.h = 0.02;
+  sp.gravity[2] = -9.81;
+  auto floor_at = [](double z) {
+    mpm::Wall w;
+    w.geometry = std::make_shared<mpm::HalfSpace>(Vector3d(0, 0, z), Vector3d(0, 0, 1));
+    w.contact = mpm::WallContact::Slip;
+    return w;
+  };
+  auto lowest = [](const mpm::ParticleViews &p) {
+    double zmin = 1e30;
+    for (std::size_t i = 0; i < p.count; ++i) zmin = std::min(zmin, p.x[i][2]);
+    return zmin;
+  };
+  {  // a far floor first (every node of the block is remembered free of it), then one under the block
+    mpm::Solver solver(sp, mat, dec);
+    solver.add_wall(floor_at(-10.0));
+    mpm::ParticleStore store;
+    mpm::seed_box(store, dec, sp.origin, sp.h, 2, blo, bhi, mat.density);
+    auto p = store.views();
+    const double dt = 0.5 * solver.stable_time_step(p);
+    for (int s = 0; s < 20; ++s) solver.step(p, dt);
+    solver.add_wall(floor_at(0.0));
+    for (int s = 0; s < 600; ++s) solver.step(p, dt);
+    EXPECT_GT(lowest(p), -0.5 * sp.h);  // held by the new floor (free fall: z below -0.1 by now)
+  }
+  {  // a floor the host lifts at 0.2 m/s, as fix hybrid/coupling moves a translating mesh's wall
+    mpm::Solver solver(sp, mat, dec);
+    mpm::Wall w = floor_at(0.0);
+    w.moved_by_host = true;
+    solver.add_wall(w);
+    mpm::ParticleStore store;
+    const double rest_lo[3] = {blo[0], blo[1], 0.0}, rest_hi[3] = {bhi[0], bhi[1], 0.1};  // on the floor
+    mpm::seed_box(store, dec, sp.origin, sp.h, 2, rest_lo, rest_hi, mat.density);
+    auto p = store.views();
+    const double dt = 0.5 * solver.stable_time_step(p);
+    const double z0 = lowest(p);
+    const Vector3d up(0, 0, 0.2);
+    double lift = 0.0;
+    for (int s = 0; s < 1200; ++s) {
+      lift += up[2] * dt;
+      solver.move_wall(0, up, Vector3d(0, 0, lift) - up * (solver.time() + dt));
+      solver.step(p, dt);
+    }
+    // The block rides on the floor. Nodes are constrained once the floor has passed them, so material
+    // sinks into a moving wall by up to one cell (measured 0.57 h at mid-cell); a wall left where it
+    // started would leave the block three cells below the floor.
+    ASSERT_GT(lift, 2.5 * sp.h);
+    EXPECT_GT(lowest(p), lift - sp.h) << "lift " << lift << ", z0 " << z0;
+    EXPECT_LT(lowest(p), lift + 0.5 * sp.h) << "lift " << lift << ", z0 " << z0;
+  }
 }
 
 // A plate z = 0 over [-1, 1]^2 with a square hole [-a, a]^2 (an orifice), material side +z.

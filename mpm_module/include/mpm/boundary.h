@@ -68,12 +68,18 @@ struct Wall {
   std::shared_ptr<const WallGeometry> geometry;
   WallContact contact = WallContact::Slip;
   double friction = 0.0;                               ///< Coulomb coefficient (contact Coulomb)
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< the wall moves as x(t) = x(0) + velocity t
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< the wall moves as x(t) = x(0) + shift + velocity t
+  /// Displacement at t = 0. A host that moves the wall itself (a translating mesh whose velocity may
+  /// change) sets velocity and shift every step, and sets moved_by_host.
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  bool moved_by_host = false;
 
-  /// Signed distance at time t (the geometry translated by velocity t).
+  /// Signed distance at time t (the geometry translated by shift + velocity t).
   double distance(const Eigen::Vector3d &x, double t, Eigen::Vector3d &normal) const {
-    return geometry->distance(x - velocity * t, normal);
+    return geometry->distance(x - shift - velocity * t, normal);
   }
+  /// The wall never moves: its distance field is the same at every step.
+  bool at_rest() const { return !moved_by_host && velocity.isZero(); }
   /// Velocity v of a node inside the wall, made to obey the contact law.
   Eigen::Vector3d constrain(const Eigen::Vector3d &v, const Eigen::Vector3d &normal) const;
 };

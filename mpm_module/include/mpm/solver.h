@@ -52,6 +52,11 @@ class Solver {
     forget_wall_cache();
   }
   const std::vector<Wall> &walls() const { return walls_; }
+  /// A host-moved wall's (Wall::moved_by_host) velocity and shift for the coming stages.
+  void move_wall(std::size_t index, const Eigen::Vector3d &velocity, const Eigen::Vector3d &shift) {
+    walls_.at(index).velocity = velocity;
+    walls_.at(index).shift = shift;
+  }
 
   /// Largest stable step over all ranks: cfl h / (c + |v|max). One MPI_Allreduce of one double.
   double stable_time_step(const ParticleViews &p) const;
