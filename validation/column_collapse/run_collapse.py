@@ -12,7 +12,9 @@ material points) lies, the runout (x_f - L0)/L0, and the deposit's height profil
 quasi-2D law, (L - L0)/L0 = 1.2 a (a < 1.8), 1.9 a^(2/3) (a > 2.8), +-20 % (validation.md: frictional
 spheres without rolling resistance run out beyond it).
 Writes results/validation/column_collapse/collapse.json, a copy in validation/column_collapse/, and
-validation/column_collapse/collapse.png.
+validation/column_collapse/collapse.png. --rollfriction X gives grains and walls rolling resistance in
+both arms, --cell H the hybrid's grid spacing, --arms and --ratios choose the runs; the outputs then get
+the suffixes _rfX and _hHmm.
 """
 from __future__ import annotations
 
@@ -77,11 +79,12 @@ def measure(workdir: Path, summary: dict) -> dict:
             "rho_bulk": summary["rho_bulk"], "t_collapse": summary["t_collapse"]}
 
 
-def run_one(out: Path, ratio: float, hybrid: bool) -> tuple[str, dict]:
+def run_one(out: Path, ratio: float, hybrid: bool, rollfriction: float, cell: float) -> tuple[str, dict]:
     key = f"a{ratio:g}_{'hybrid' if hybrid else 'dem'}"
     workdir = out / key
     exe = "liggghts-hybrid" if hybrid else "liggghts"
-    variables = {"a": ratio, "outdir": workdir, "seed": SEED, "hybrid": int(hybrid)}
+    variables = {"a": ratio, "outdir": workdir, "seed": SEED, "hybrid": int(hybrid), "rollfriction": rollfriction,
+                 "cell": cell}
     run = run_deck(exe, DECK, workdir, np=1, variables=variables, summary_tag="COLLAPSE_SUMMARY").check()
     row = {"ratio": ratio, "hybrid": hybrid, "wall_s": run.wall_s, **measure(workdir, run.summary)}
     if hybrid:
@@ -94,16 +97,28 @@ def run_one(out: Path, ratio: float, hybrid: bool) -> tuple[str, dict]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", type=Path, default=REPO / "results" / "validation" / "column_collapse")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="default results/validation/column_collapse[_rfX]")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--rollfriction", type=float, default=0.0,
+                    help="rolling friction (epsd2) of grains and walls, both arms; outputs get the suffix _rfX")
+    ap.add_argument("--ratios", type=float, nargs="+", default=list(RATIOS))
+    ap.add_argument("--cell", type=float, default=0.012, help="hybrid grid spacing [m] (W = 36 mm must be a multiple)")
+    ap.add_argument("--arms", nargs="+", choices=["dem", "hybrid"], default=["dem", "hybrid"])
     args = ap.parse_args()
+    suffix = f"_rf{args.rollfriction:g}" if args.rollfriction > 0 else ""
+    if args.cell != 0.012:
+        suffix += f"_h{1000 * args.cell:g}mm"
+    if args.out is None:
+        args.out = REPO / "results" / "validation" / f"column_collapse{suffix}"
     args.out.mkdir(parents=True, exist_ok=True)
     db = args.out / "collapse.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
-    todo = [(r, h) for r in sorted(RATIOS, reverse=True) for h in (False, True)
+    arms = [h for h in (False, True) if ("hybrid" if h else "dem") in args.arms]
+    todo = [(r, h) for r in sorted(args.ratios, reverse=True) for h in arms
             if f"a{r:g}_{'hybrid' if h else 'dem'}" not in rows]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        for key, row in pool.map(lambda rh: run_one(args.out, *rh), todo):
+        for key, row in pool.map(lambda rh: run_one(args.out, *rh, args.rollfriction, args.cell), todo):
             rows[key] = row
             db.write_text(json.dumps(rows, indent=2) + "\n")
     for key, row in rows.items():  # measured again from the stored configurations (cheap)
@@ -111,7 +126,7 @@ def main() -> int:
     db.write_text(json.dumps(rows, indent=2) + "\n")
     here = Path(__file__).resolve().parent
     small = {k: {kk: vv for kk, vv in v.items() if not kk.startswith("profile")} for k, v in rows.items()}
-    (here / "collapse.json").write_text(json.dumps(small, indent=2) + "\n")
+    (here / f"collapse{suffix}.json").write_text(json.dumps(small, indent=2) + "\n")
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
     aa = np.linspace(0.3, 4.5, 100)
@@ -131,9 +146,10 @@ def main() -> int:
     ax2.set_xlabel("x / L0")
     ax2.set_ylabel("deposit height / L0 (mass per 4 d bin over rho_b W 4 d)")
     ax2.legend(fontsize=7)
-    fig.suptitle("Quasi-2D column collapse, L0 = 20 d, periodic thickness 12 d")
+    fig.suptitle("Quasi-2D column collapse, L0 = 20 d, periodic thickness 12 d"
+                 + (f", rolling friction {args.rollfriction:g}" if suffix else ""))
     fig.tight_layout()
-    fig.savefig(here / "collapse.png", dpi=120)
+    fig.savefig(here / f"collapse{suffix}.png", dpi=120)
     for ratio in RATIOS:
         d, h = rows.get(f"a{ratio:g}_dem"), rows.get(f"a{ratio:g}_hybrid")
         if d and h:
