@@ -56,3 +56,13 @@ def test_a_run_from_a_restart_file_continues_the_hybrid_run(workdir):
     assert dx <= 1e-12 and dv <= 1e-12, (dx, dv)
     # the continuum's load on the floor
     assert abs(cont["mpm_floor"] - ref["mpm_floor"]) <= 1e-9 * abs(ref["mpm_floor"]), (cont["mpm_floor"], ref["mpm_floor"])
+    # The same file read on one rank: the labels come from both writers' cells, and the enriched bottom
+    # layer lay on rank 0 of the 1 x 1 x 2 grid, so its darts come from the same stream. Measured: again
+    # identical; allowed 1e-9 m and m/s for the other summation order of a single rank.
+    one_dir = workdir / "one"
+    one_dir.mkdir()
+    one, _, one_atoms = phase(one_dir, 1, 1, ["-var", "restartfile", str(restart)])
+    for key in ("discrete", "twins", "points", "held"):
+        assert one[key] == ref[key], (key, one[key], ref[key])
+    assert np.array_equal(one_atoms[:, 0], ref_atoms[:, 0])
+    assert np.abs(one_atoms[:, 2:8] - ref_atoms[:, 2:8]).max() <= 1e-9
