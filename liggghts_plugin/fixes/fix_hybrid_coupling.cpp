@@ -44,6 +44,28 @@ namespace liggghts_hybrid {
 
 namespace {
 
+// Every rank's `local` doubles, concatenated in rank order: on every rank (to_all) or on rank 0 only
+// (the other ranks get an empty vector). For geometry and restart records, never per step.
+std::vector<double> gather_doubles(MPI_Comm comm, const std::vector<double> &local, bool to_all) {
+  int me = 0, nprocs = 1;
+  MPI_Comm_rank(comm, &me);
+  MPI_Comm_size(comm, &nprocs);
+  const int n = static_cast<int>(local.size());
+  std::vector<int> counts(nprocs, 0), offsets(nprocs, 0);
+  if (to_all)
+    MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+  else
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  for (int r = 1; r < nprocs; ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
+  std::vector<double> all;
+  if (to_all || me == 0) all.resize(static_cast<std::size_t>(offsets.back() + counts.back()));
+  if (to_all)
+    MPI_Allgatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm);
+  else
+    MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, comm);
+  return all;
+}
+
 // Reads Neighbor's protected type-exclusion list (`neigh_modify exclude type I J`) without an instance:
 // a pointer-to-member formed through a derived class applies to the base object.
 // The number fractions of a particle distribution's templates are protected; read them the same way.
@@ -576,12 +598,7 @@ void FixHybridCoupling::build_walls() {
             local.insert(local.end(), x, x + 3);
           }
         // The whole mesh on every rank: its size is the geometry's, not the particle count's.
-        int n = static_cast<int>(local.size());
-        std::vector<int> counts(comm->nprocs), offsets(comm->nprocs, 0);
-        MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
-        for (int r = 1; r < comm->nprocs; ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
-        std::vector<double> all(offsets.back() + counts.back());
-        MPI_Allgatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, world);
+        const std::vector<double> all = gather_doubles(world, local, true);
         const double h = solver_params_.h;
         make_wall(std::make_shared<mpm::TriangleSoupDistance>(all, 0.5 * h, 3.0 * h), mesh->atomTypeWall(),
                   Eigen::Vector3d::Zero(), tm->isMoving());
@@ -1433,19 +1450,7 @@ void FixHybridCoupling::write_restart(FILE *fp) {
     for (const auto &kv : oracle_->owned_labels())
       mine.insert(mine.end(), {static_cast<double>(kv.first.i), static_cast<double>(kv.first.j),
                                static_cast<double>(kv.first.k), static_cast<double>(static_cast<int>(kv.second))});
-  const int n = static_cast<int>(mine.size());
-  std::vector<int> counts(comm->nprocs, 0), offsets(comm->nprocs, 0);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
-  std::vector<double> all;
-  if (comm->me == 0) {
-    int total = 0;
-    for (int p = 0; p < comm->nprocs; ++p) {
-      offsets[p] = total;
-      total += counts[p];
-    }
-    all.resize(static_cast<std::size_t>(total));
-  }
-  MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, world);
+  const std::vector<double> all = gather_doubles(world, mine, false);
   if (comm->me != 0) return;
   std::vector<double> list = {kRestartVersion, conversion_pending_ ? 1.0 : 0.0, static_cast<double>(conversions_total_),
                               static_cast<double>(next_conversion_), static_cast<double>(all.size() / 4)};
