@@ -209,6 +209,8 @@ void FixHybridCoupling::parse(int narg, char **arg) {
         a.fail("keyword 'pin' value '" + p.region_id + "' is not a region id");
       p.label = static_cast<Label>(a.choice(kw, "discrete|hybrid|continuum"));
       pins_.push_back(p);
+    } else if (kw == "sticky") {
+      sticky_walls_.push_back(a.word(kw));
     } else if (kw == "convert_at_start") {
       convert_at_start_ = a.yes_no(kw);
     } else if (kw == "every") {
@@ -399,6 +401,11 @@ void FixHybridCoupling::check_host_configuration() {
                                      "define it on the group of the grains");
     }
   }
+  for (const std::string &wid : sticky_walls_) {
+    const int f = modify->find_fix(wid.c_str());
+    if (f < 0 || std::strncmp(modify->fix[f]->style, "wall/gran", 9) != 0)
+      deck_error(lmp, who(), "keyword 'sticky' value '" + wid + "' is not the id of a wall/gran fix");
+  }
   // Exact third law between weights: a twin's Young's modulus is the hybrid weight times its base's,
   // with the same Poisson's ratio and the same per-pair coefficients (method.md section 2).
   const char *caller = style;
@@ -500,13 +507,15 @@ void FixHybridCoupling::build_walls() {
   int grain_type = 0;
   for (int t = 1; t <= ntypes && !grain_type; ++t)
     if (twin_of_[t]) grain_type = t;
+  std::string wid;  // the wall/gran fix whose walls are being made
   auto make_wall = [&](std::shared_ptr<const mpm::WallGeometry> g, int wall_type,
                        const Eigen::Vector3d &velocity = Eigen::Vector3d::Zero(), bool moved_by_host = false) {
     mpm::Wall w;
     w.geometry = std::move(g);
     w.velocity = velocity;
     w.moved_by_host = moved_by_host;
-    w.contact = mpm::WallContact::Coulomb;
+    const bool sticky = std::find(sticky_walls_.begin(), sticky_walls_.end(), wid) != sticky_walls_.end();
+    w.contact = sticky ? mpm::WallContact::Sticky : mpm::WallContact::Coulomb;
     w.friction = mu->compute_array(wall_type - 1, grain_type - 1);
     solver_->add_wall(w);
   };
@@ -520,7 +529,7 @@ void FixHybridCoupling::build_walls() {
   for (int f = 0; f < modify->nfix; ++f) {
     if (std::strncmp(modify->fix[f]->style, "wall/gran", 9) != 0) continue;
     FixWallGran *wall = static_cast<FixWallGran *>(modify->fix[f]);
-    const std::string wid = modify->fix[f]->id;
+    wid = modify->fix[f]->id;
     if (!wall->is_mesh_wall()) {
       PrimitiveWall *pw = wall->primitiveWall();
       if (pw->axis() >= 0) {

@@ -143,6 +143,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   int point_type_ = 0;
   std::vector<int> twin_of_, base_of_;  // by type (1-based); 0 = none
   std::vector<Pin> pins_;
+  std::vector<std::string> sticky_walls_;  // wall/gran fix ids the continuum sticks to (keyword 'sticky')
   bool convert_at_start_ = true;
   int every_ = 0;             // conversion period [steps]; 0: only at the start
   std::string distribution_id_;

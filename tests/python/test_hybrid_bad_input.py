@@ -76,6 +76,10 @@ CASES = {
                                    ["fix hyb", "needs keyword 'shear_floor'"]),
     "oracle_refine_out_of_range": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
                                    "0.01 window 0.006 refine 0", ["fix hyb", "keyword 'refine' value '0' is outside"]),
+    "sticky_not_a_wall": ("pin band hybrid", "pin band hybrid sticky gravi",
+                          ["fix hyb", "keyword 'sticky' value 'gravi' is not the id of a wall/gran fix"]),
+    "sticky_unknown_fix": ("pin band hybrid", "pin band hybrid sticky nosuchwall",
+                           ["fix hyb", "keyword 'sticky' value 'nosuchwall' is not the id of a wall/gran fix"]),
     "time_step_above_limit": ("youngs 5e6", "youngs 5e12",
                               ["fix hyb hybrid/coupling", "exceeds the continuum's stable limit",
                                "keyword 'cell' value '0.01'"]),

@@ -160,6 +160,24 @@ def test_sliding_floor_drags_the_continuum(workdir, np):
 
 
 @pytest.mark.parametrize("np", [1, 2])
+def test_sticky_floor_drags_the_continuum_without_friction(workdir, np):
+    """Keyword 'sticky': the continuum sticks to the named wall whatever its friction. On the sliding
+    floor of the test above with coefficientFriction 0, the layer stays at rest (Coulomb, mean speed
+    below 1 % of the floor's) unless the floor is sticky; then it moves with the floor (within 1 %)."""
+    vmean = {}
+    for sticky in (0, 1):
+        res = run(HYBRID, ["-in", str(DECKS / "hybrid_sliding_floor.in"), "-var", "mode", "1", "-var", "fw", "0",
+                           "-var", "sticky", str(sticky), "-log", f"log.sticky{sticky}"], np, workdir)
+        out = res.stdout + res.stderr
+        assert res.returncode == 0, out[-3000:]
+        m = re.search(r"^SLIDING_SUMMARY mode 1 vfloor (\S+) vmean (\S+) fw 0 sticky (\d)", out, re.M)
+        assert m and int(m.group(3)) == sticky, out[-3000:]
+        vmean[sticky] = float(m.group(2)) / float(m.group(1))
+    assert abs(vmean[0]) < 0.01, vmean
+    assert vmean[1] == pytest.approx(1.0, rel=0.01), vmean
+
+
+@pytest.mark.parametrize("np", [1, 2])
 def test_rising_floor_mesh_lifts_the_continuum(workdir, np):
     """A translating mesh (fix move/mesh linear) bounds the continuum where the mesh is now: an
     all-continuum layer on a floor mesh that rises at 0.05 m/s for 0.05 s rises with it by vz t = 2.5 mm
