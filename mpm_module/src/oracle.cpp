@@ -49,6 +49,7 @@ void OracleParams::validate() const {
   if (shear_threshold > 0.0) {
     if (!(grain_length > 0.0) || !std::isfinite(grain_length)) throw ParameterError("shear length", grain_length, "(0, inf) m");
     if (!(rate_floor > 0.0) || !std::isfinite(rate_floor)) throw ParameterError("shear floor", rate_floor, "(0, inf) 1/s");
+    if (!(shear_release > 0.0 && shear_release <= 1.0)) throw ParameterError("shear release", shear_release, "(0, 1]");
   }
 }
 
@@ -390,7 +391,7 @@ void ZoneOracle::label_cells() {
   struct Extent {
     double dmin = std::numeric_limits<double>::infinity(), dmax = 0.0;
     int nodes = 0;
-    bool localized = false;
+    double xi_max = 0.0;  // over the cell's dense nodes
   };
   const long r = params_.refine;
   const double phiT = params_.phi_threshold;
@@ -407,7 +408,7 @@ void ZoneOracle::label_cells() {
     e.dmin = std::min(e.dmin, dist);
     e.dmax = std::max(e.dmax, dist);
     ++e.nodes;
-    if (shear && s[kPhi] >= phiT && s[kXi] > params_.shear_threshold) e.localized = true;
+    if (shear && s[kPhi] >= phiT) e.xi_max = std::max(e.xi_max, s[kXi]);
   });
   const double lo = params_.depth - params_.half_thickness, hi = params_.depth + params_.half_thickness;
   std::unordered_map<CellIndex, Zone, CellIndexHash> next;
@@ -416,8 +417,11 @@ void ZoneOracle::label_cells() {
     Extent e = kv.second;
     if (e.nodes < r * r * r) e.dmin = 0.0;  // missing nodes are dilute
     Zone z = e.dmax <= lo ? Zone::discrete : (e.dmin >= hi ? Zone::continuum : Zone::hybrid);
-    if (e.localized) z = Zone::discrete;
     auto old = labels_.find(kv.first);
+    const bool was_discrete = old != labels_.end() && old->second == Zone::discrete;
+    if (shear && (e.xi_max > params_.shear_threshold ||
+                  (was_discrete && e.xi_max > params_.shear_release * params_.shear_threshold)))
+      z = Zone::discrete;
     if (old != labels_.end() && z != Zone::hybrid && old->second != Zone::hybrid && old->second != z) z = Zone::hybrid;
     next.emplace(kv.first, z);
   }

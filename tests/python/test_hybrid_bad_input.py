@@ -74,6 +74,12 @@ CASES = {
     "oracle_shear_without_floor": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
                                    "0.01 window 0.006 shear 0.1 shear_length 0.003",
                                    ["fix hyb", "needs keyword 'shear_floor'"]),
+    "oracle_release_out_of_range": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
+                                    "0.01 window 0.006 shear 0.1 shear_floor 1 shear_length 0.003 shear_release 1.5",
+                                    ["fix hyb", "keyword 'shear_release' value '1.5' is outside"]),
+    "oracle_release_without_shear": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
+                                     "0.01 window 0.006 shear_release 0.5",
+                                     ["fix hyb", "keyword 'shear_release' needs keyword 'shear' above 0"]),
     "oracle_refine_out_of_range": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
                                    "0.01 window 0.006 refine 0", ["fix hyb", "keyword 'refine' value '0' is outside"]),
     "sticky_not_a_wall": ("pin band hybrid", "pin band hybrid sticky gravi",

@@ -327,6 +327,61 @@ TEST(ZoneOracle, ShearBandIsFlaggedAndUniformShearIsNot) {
   EXPECT_EQ(plain->label_at(in_band), mpm::Zone::continuum);
 }
 
+// A flagged band that widens (b -> 1.4 b) lowers xi below the threshold but above shear_release x it:
+// with the release threshold its cells stay discrete; without (release 1) they leave, through hybrid.
+TEST(ZoneOracle, FlaggedCellsStayDiscreteAboveTheReleaseThreshold) {
+  const double z0 = 0.16, U = 0.5;
+  auto elements = [&](double b) {
+    auto e = std::make_unique<Elements>();
+    e->lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; },
+               [=](double z) { return U * std::tanh((z - z0) / b); });
+    return e;
+  };
+  auto narrow = elements(4 * kD), wide = elements(5.6 * kD);
+  auto in_narrow = narrow->input(), in_wide = wide->input();
+  auto oracle = [&](double threshold, double release) {
+    mpm::OracleParams p = params(0.04, 0.01);  // shallow: the interior is continuum without oracle 2
+    p.shear_threshold = threshold;
+    p.shear_release = release;
+    p.grain_length = kD;
+    p.rate_floor = 0.1;
+    return std::make_unique<mpm::ZoneOracle>(p, column_box());
+  };
+  const double in_band[3] = {0.05, 0.05, z0 - 0.5 * kH};
+  auto peak = [&](mpm::ZoneOracle &o) {
+    double worst = 0.0, dist, phi, xi;
+    for (double dz : {-1.5, -0.5, 0.5, 1.5}) {
+      const double x[3] = {in_band[0], in_band[1], z0 + dz * kHl};
+      EXPECT_TRUE(o.sample(x, dist, phi, xi));
+      worst = std::max(worst, xi);
+    }
+    return worst;
+  };
+  auto probe = oracle(1e9, 1.0);  // xi computed, nothing flagged
+  probe->update(in_narrow);
+  const double xi_narrow = peak(*probe);
+  probe->update(in_wide);
+  const double xi_wide = peak(*probe);
+  const double threshold = 0.5 * (xi_narrow + xi_wide);
+  std::printf("release: peak xi %.3f (band b), %.3f (1.4 b); threshold %.3f\n", xi_narrow, xi_wide, threshold);
+  ASSERT_LT(xi_wide, threshold);
+  ASSERT_GT(xi_wide, 0.5 * threshold);  // between the release (0.5) and the flag threshold
+
+  auto held = oracle(threshold, 0.5), plain = oracle(threshold, 1.0), fresh = oracle(threshold, 0.5);
+  held->update(in_narrow);
+  plain->update(in_narrow);
+  ASSERT_EQ(held->label_at(in_band), mpm::Zone::discrete);
+  ASSERT_EQ(plain->label_at(in_band), mpm::Zone::discrete);
+  held->update(in_wide);
+  plain->update(in_wide);
+  fresh->update(in_wide);
+  EXPECT_EQ(held->label_at(in_band), mpm::Zone::discrete);
+  EXPECT_EQ(plain->label_at(in_band), mpm::Zone::hybrid);  // on its way to continuum
+  EXPECT_EQ(fresh->label_at(in_band), mpm::Zone::continuum);
+  held->update(in_wide);
+  EXPECT_EQ(held->label_at(in_band), mpm::Zone::discrete);  // still above the release threshold
+}
+
 TEST(ZoneOracle, ParametersAreValidated) {
   mpm::OracleParams p = params(0.08, 0.02);
   p.half_thickness = 0.08;
@@ -337,6 +392,13 @@ TEST(ZoneOracle, ParametersAreValidated) {
   p = params(0.08, 0.02);
   p.shear_threshold = 0.1;  // without grain_length and rate_floor
   EXPECT_THROW(p.validate(), mpm::ParameterError);
+  p.grain_length = 0.003;
+  p.rate_floor = 1.0;
+  EXPECT_NO_THROW(p.validate());
+  for (double release : {0.0, 1.5}) {
+    p.shear_release = release;
+    EXPECT_THROW(p.validate(), mpm::ParameterError);
+  }
 }
 
 }  // namespace

@@ -20,7 +20,9 @@
 /// the free surface is not an edge), the localization number is
 ///   xi = ell^2 |lap gdot| / max(<gdot>, gdot_floor),
 /// dimensionless, ell the grain diameter, <gdot> the mean rate of the dense material (all ranks). A cell
-/// with xi > shear_threshold at any dense node is discrete. Why this form: normalized by the local rate
+/// with xi > shear_threshold at any dense node is discrete, and a discrete cell stays so while xi at any
+/// of its dense nodes exceeds shear_release x shear_threshold (velocity noise and the compaction of new
+/// grains must not flip cells each period: every flip is a conversion). Why this form: normalized by the local rate
 /// (method.md's first suggestion) or by any peak within a fixed reach, the number does not decay in a
 /// band's exponential tails, where gdot and its Laplacian fall together (for v ~ tanh(z/b) the ratio
 /// tends to 4 (ell/b)^2), so whole flows would be flagged. By the mean rate it is the same for any shear
@@ -54,6 +56,7 @@ struct OracleParams {
   double depth = 0.0;            ///< coupling depth L [m]
   double half_thickness = 0.0;   ///< delta [m]; 0 < delta < L
   double shear_threshold = 0.0;  ///< xi above which a cell goes discrete; 0 switches oracle 2 off
+  double shear_release = 0.5;    ///< a discrete cell stays discrete while xi > shear_release x shear_threshold
   double grain_length = 0.0;     ///< ell [m]
   double rate_floor = 0.0;       ///< gdot_floor [1/s]
   bool walls_discrete = false;   ///< grains along walls (else the continuum meets the walls)
