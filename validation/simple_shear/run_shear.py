@@ -13,11 +13,13 @@ so the flow localizes in a band under the top plate. Arms, all np 2, the same in
   hyb2_hXmm    the same with oracle 2 (shear localization, threshold --xi, floor 0.05 1/s, ell = d);
 each with cells of 4 d and 2 d (X = 12 and 6 mm).
 Measured from profile dumps over the last 0.5 s of 1 s of shear: the mass-weighted velocity profile
-v(y) of grains and material points, y the depth below the top plate's grain centres, and the band width
+v(y) of grains and material points, y the depth below the top plate's grain centres. The band width is
+the decay length lambda of v = A exp(-y / lambda), fitted where 0.02 < v / v_plate < 0.4 below the first
+layer, in grain diameters. Also reported:
     delta = integral of v(y) / v_plate dy over the layer
-(for v = v_s exp(-y / lambda) it is (v_s / v_plate) lambda), in grain diameters, and the decay length
-lambda of the tail (fitted where 0.02 < v / v_plate < 0.4, below the first layer). Targets: hybrid band
-width within +-2 d of DEM, changing by <= 10 % when the cell is halved; the continuum's changes.
+(for that profile (A / v_plate) lambda, but it also counts any creep of the whole layer). Targets:
+hybrid band width within +-2 d of DEM, changing by <= 10 % when the cell is halved; the continuum's
+changes.
 Writes results/validation/simple_shear/shear.json, a copy (without profiles' raw data) in
 validation/simple_shear/, and validation/simple_shear/shear.png.
 """
