@@ -26,6 +26,7 @@
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
+#include "output.h"
 #include "primitive_wall.h"
 #include "random_park.h"
 #include "region.h"
@@ -228,6 +229,8 @@ void FixHybridCoupling::parse(int narg, char **arg) {
       bool prime = true;
       for (int q = 2; static_cast<long>(q) * q <= seed_ && prime; ++q) prime = seed_ % q != 0;
       if (!prime) a.fail("keyword 'seed' value '" + std::to_string(seed_) + "' is not a prime (> 10000)");
+    } else if (kw == "mpm_every") {
+      mpm_every_ = a.integer(kw, 1, 1000);
     } else if (kw == "cfl") {
       solver_params_.cfl = a.real(kw, 0, 1, true);
     } else if (kw == "local_damping") {
@@ -651,12 +654,17 @@ void FixHybridCoupling::check_time_step() {
   collect_elements();
   try {
     mpm::ParticleViews p = point_views();
-    solver_->check_time_step(update->dt, p);
+    solver_->check_time_step(mpm_every_ * update->dt, p);
   } catch (const mpm::TimeStepError &e) {
     std::ostringstream v;
     v << solver_params_.h;
-    deck_error(lmp, who(), std::string(e.what()) + " (keyword 'cell' value '" + v.str() +
-                               "', material '" + material_id_ + "'): lower the timestep or coarsen the cell");
+    std::string what = e.what();
+    if (mpm_every_ > 1)
+      what = "keyword 'mpm_every' value '" + std::to_string(mpm_every_) + "' makes the continuum's step " +
+             std::to_string(mpm_every_) + " x the timestep: " + what;
+    deck_error(lmp, who(), what + " (keyword 'cell' value '" + v.str() + "', material '" + material_id_ +
+                               "'): lower the timestep" + (mpm_every_ > 1 ? " or mpm_every" : "") +
+                               ", or coarsen the cell");
   }
 }
 
@@ -679,6 +687,9 @@ void FixHybridCoupling::follow_decomposition() {
 }
 
 void FixHybridCoupling::setup(int) {
+  // A continuum step left under way by an earlier run (each run finishes its last one) is finished on
+  // the atoms as they are, before the grid follows the subdomains.
+  if (substeps_ > 0) finish_continuum_step();
   follow_decomposition();
   // In setup, not init: LIGGGHTS distributes a mesh's triangles over the ranks in its own setup, so at
   // init of the first run after read_restart a mesh is not yet where the atoms are.
@@ -722,8 +733,8 @@ void FixHybridCoupling::pre_neighbor() {
 // Points of a cell held for stress training lose their elastic strain with a time constant of half a
 // conversion period (exp(-2) of their stress is left after one period), so that their load passes
 // gradually to the grains they move with.
-void FixHybridCoupling::relax_held_points() {
-  const double keep = std::exp(-2.0 / std::max(every_, 1));
+void FixHybridCoupling::relax_held_points(int host_steps) {
+  const double keep = std::exp(-2.0 * host_steps / std::max(every_, 1));
   std::unique_ptr<mpm::DruckerPrager> law;
   for (int i : point_index_) {
     double *st = state_[i];
@@ -740,19 +751,27 @@ void FixHybridCoupling::relax_held_points() {
 // The coupled step: LIGGGHTS has advanced the grains (velocity Verlet, contacts, walls, gravity) by
 // the time end_of_step runs; the continuum advances here and the two are made to agree.
 
+// With mpm_every K the continuum steps K host steps at a time (sub-cycling): the first host step
+// scatters the points and every host step advances the grid with that force, applies the walls and
+// couples the grains, so that grains and continuum agree at every step. The points gather the grid's
+// velocity after the K-th, and earlier wherever LIGGGHTS needs them current: before output,
+// before re-neighbouring (points migrate and are sorted then), before a conversion, at a run's end.
 void FixHybridCoupling::end_of_step() {
   const Clock::time_point t0 = Clock::now();
   collect_elements();
   solver_->reset_wall_impulse();
+  // walls move with the step's end time
+  solver_->set_time(update->atime + (update->ntimestep - update->atimestep) * update->dt);
   try {
-    mpm_particles_to_grid();
+    const bool first_substep = substeps_ == 0;
+    if (first_substep) mpm_particles_to_grid();
     follow_moving_meshes();
-    mpm_grid_update_and_walls();
+    mpm_grid_update_and_walls(first_substep);
     const Clock::time_point tc = Clock::now();
     couple_grains();
     coupling_seconds_ += seconds_since(tc);
-    mpm_grid_to_particles_and_advect();
-    if (training_.max_periods > 0) relax_held_points();
+    ++substeps_;
+    if (continuum_step_due()) finish_continuum_step();
   } catch (const mpm::DomainError &e) {
     deck_error_one(lmp, who(), e.what());
   }
@@ -804,14 +823,16 @@ mpm::GrainViews FixHybridCoupling::grain_views() {
 }
 
 void FixHybridCoupling::mpm_particles_to_grid() {
-  solver_->set_time(update->atime + (update->ntimestep - update->atimestep) * update->dt);
   mpm::ParticleViews p = point_views();
   solver_->particles_to_grid(p);
   solver_->reverse_exchange();
 }
 
-void FixHybridCoupling::mpm_grid_update_and_walls() {
-  solver_->grid_update(update->dt);
+void FixHybridCoupling::mpm_grid_update_and_walls(bool first_substep) {
+  if (first_substep)
+    solver_->grid_update(update->dt);
+  else
+    solver_->continue_grid_update(update->dt);
   solver_->apply_boundary_conditions();
   solver_->forward_exchange();
 }
@@ -830,11 +851,26 @@ void FixHybridCoupling::couple_grains() {
   coupled_last_ = s.coupled_grains;
 }
 
-void FixHybridCoupling::mpm_grid_to_particles_and_advect() {
+bool FixHybridCoupling::continuum_step_due() const {
+  const bigint step = update->ntimestep;
+  return substeps_ >= mpm_every_ || step == update->laststep || step == output->next ||
+         (next_conversion_ > 0 && step == next_conversion_ - 1);
+}
+
+void FixHybridCoupling::finish_continuum_step() {
+  if (substeps_ == 0) return;
+  collect_elements();
+  mpm_grid_to_particles_and_advect(substeps_ * update->dt);
+  if (training_.max_periods > 0) relax_held_points(substeps_);
+  substeps_ = 0;
+  continuum_steps_ += 1.0;
+}
+
+void FixHybridCoupling::mpm_grid_to_particles_and_advect(double step) {
   mpm::ParticleViews p = point_views();
-  solver_->grid_to_particles(p, update->dt);
+  solver_->grid_to_particles(p, step);
   solver_->return_mapping(p);
-  solver_->advect(p, update->dt);
+  solver_->advect(p, step);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -922,6 +958,16 @@ double FixHybridCoupling::full_grain_mass(int i) const {
 }
 
 void FixHybridCoupling::pre_exchange() {
+  // Points migrate and are re-sorted in this step's exchange: they leave with their continuum step done.
+  if (substeps_ > 0) {
+    const Clock::time_point t0 = Clock::now();
+    try {
+      finish_continuum_step();
+    } catch (const mpm::DomainError &e) {
+      deck_error_one(lmp, who(), e.what());
+    }
+    mpm_seconds_ += seconds_since(t0);
+  }
   if (next_conversion_ < 0 || update->ntimestep != next_conversion_) return;
   const Clock::time_point t0 = Clock::now();
   if (oracle_) run_oracle();
@@ -1493,7 +1539,7 @@ void FixHybridCoupling::restart(char *buf) {
   }
 }
 
-// Global diagnostics for thermo_style: f_ID[1..29] (doc/fix_hybrid_coupling.md).
+// Global diagnostics for thermo_style: f_ID[1..30] (doc/fix_hybrid_coupling.md).
 double FixHybridCoupling::compute_vector(int n) {
   // thermo asks for the entries one by one: reduce once per step.
   if (vector_step_ == update->ntimestep) return vector_cache_[n];
@@ -1530,6 +1576,7 @@ double FixHybridCoupling::compute_vector(int n) {
   for (int k = 0; k < 3; ++k) sums[24 + k] = cells_by_label_[k];
   MPI_Allreduce(&conversion_seconds_, &sums[27], 1, MPI_DOUBLE, MPI_MAX, world);
   sums[28] = last_conversion_[5];
+  sums[29] = continuum_steps_;
   MPI_Allreduce(wall_force_, &sums[14], 3, MPI_DOUBLE, MPI_SUM, world);
   for (int d = 0; d < 3; ++d) sums[17 + d] = sums[4] > 0 ? sums[17 + d] / sums[4] : 0.0;  // hybrid band's centre
   std::memcpy(vector_cache_, sums, sizeof sums);

@@ -45,7 +45,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   static constexpr int kState = 32;
   static constexpr int kF = 0, kC = 9, kTau = 18, kQ = 27, kVc = 28, kVol0 = 29, kShare = 30, kHeld = 31;
   /// compute_vector entries (doc/fix_hybrid_coupling.md lists them).
-  static constexpr int kVectorSize = 29;
+  static constexpr int kVectorSize = 30;
 
   FixHybridCoupling(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
   ~FixHybridCoupling() override;
@@ -106,9 +106,11 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   // ---- coupled step (end_of_step), in order
   void collect_elements();
   void mpm_particles_to_grid();
-  void mpm_grid_update_and_walls();
+  void mpm_grid_update_and_walls(bool first_substep);
   void couple_grains();
-  void mpm_grid_to_particles_and_advect();
+  bool continuum_step_due() const;
+  void finish_continuum_step();
+  void mpm_grid_to_particles_and_advect(double step);
 
   // ---- conversions (pre_exchange of a forced re-neighbour step)
   struct Template {  // a grain kind of the deck's particle distribution, for enrichment
@@ -125,7 +127,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   bool clear_of_walls(const double *x, double r) const;
   const Template &draw_template();
   void refresh_zone_output();
-  void relax_held_points();
+  void relax_held_points(int host_steps);
   void finish_atom_count_change();
   void reset_state(int i);
   double full_grain_mass(int i) const;
@@ -146,6 +148,9 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::vector<std::string> sticky_walls_;  // wall/gran fix ids the continuum sticks to (keyword 'sticky')
   bool convert_at_start_ = true;
   int every_ = 0;             // conversion period [steps]; 0: only at the start
+  int mpm_every_ = 1;         // host steps per continuum step (keyword 'mpm_every')
+  int substeps_ = 0;          // host steps taken on the grid of the continuum step under way
+  double continuum_steps_ = 0.0;  // continuum steps finished since the fix was created
   std::string distribution_id_;
   double overlap_ = 0.01;     // largest overlap of a new grain, as a fraction of its diameter
   int attempts_ = 30;         // dart throws per new grain

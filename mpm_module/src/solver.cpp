@@ -189,6 +189,19 @@ void Solver::grid_update(double dt) {
   });
 }
 
+void Solver::continue_grid_update(double dt) {
+  const double *g = params_.gravity;
+  const double damping = params_.local_damping;
+  grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
+    if (n.mass <= 0.0 || !grid_.owns(i, j, k)) return;
+    for (int d = 0; d < 3; ++d) {
+      double f = n.force[d] + n.mass * g[d];
+      if (damping > 0.0 && n.velocity[d] != 0.0) f -= damping * std::abs(f) * (n.velocity[d] > 0.0 ? 1.0 : -1.0);
+      n.velocity[d] += dt * f / n.mass;
+    }
+  });
+}
+
 void Solver::apply_boundary_conditions() {
   if (walls_.empty()) return;
   const double h = params_.h;

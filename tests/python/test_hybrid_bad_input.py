@@ -89,6 +89,12 @@ CASES = {
     "time_step_above_limit": ("youngs 5e6", "youngs 5e12",
                               ["fix hyb hybrid/coupling", "exceeds the continuum's stable limit",
                                "keyword 'cell' value '0.01'"]),
+    "mpm_every_zero": ("pin band hybrid", "pin band hybrid mpm_every 0",
+                       ["fix hyb", "keyword 'mpm_every' value '0' is outside"]),
+    # 3 x 2e-5 s against the continuum's limit of 0.3 x 0.01 m / 67 m/s = 4.5e-5 s
+    "mpm_every_above_limit": ("pin band hybrid", "pin band hybrid mpm_every 3",
+                              ["fix hyb hybrid/coupling", "keyword 'mpm_every' value '3'",
+                               "exceeds the continuum's stable limit", "keyword 'cell' value '0.01'"]),
 }
 
 DECK_CASES = {

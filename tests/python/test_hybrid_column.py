@@ -26,9 +26,12 @@ def column(workdir, mode, np, extra=()):
     return {k: (float(v) if k != "mode" else v) for k, v in summary.items()}, thermo_table(out)
 
 
-@pytest.mark.parametrize("mode", ["dem", "hybrid", "mpm"])
-def test_base_reaction_equals_weight(workdir, mode):
-    s, table = column(workdir, mode, 2)
+# mpm_every 2: the continuum steps every second host step (4e-5 s; its limit here is 4.5e-5 s).
+@pytest.mark.parametrize("mode,extra", [("dem", ()), ("hybrid", ()), ("mpm", ()),
+                                        ("hybrid", ("-var", "mpmevery", "2")), ("mpm", ("-var", "mpmevery", "2"))],
+                         ids=["dem", "hybrid", "mpm", "hybrid_mpm_every2", "mpm_mpm_every2"])
+def test_base_reaction_equals_weight(workdir, mode, extra):
+    s, table = column(workdir, mode, 2, extra)
     weight = s["mass"] * G
     base = -(s["grain_floor"] + s["mpm_floor"])  # floor forces point down; the reaction up
     assert abs(base - weight) / weight < 0.01, (mode, base, weight)

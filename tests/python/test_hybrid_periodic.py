@@ -9,9 +9,14 @@ RANDOM = "0.3"  # velocity spread [m/s]
 RIGID = "0"
 
 
-def periodic(workdir, spread, np, nsteps=3000):
+# Sub-cycled continuum: 3 host steps per continuum step, within its stable limit at cfl 0.6 (the
+# default 0.3 allows 1.7 steps of 2e-5 s here).
+SUBCYCLED = ("-var", "mpmevery", "3", "-var", "cfl", "0.6")
+
+
+def periodic(workdir, spread, np, nsteps=3000, extra=()):
     res = run(HYBRID, ["-in", str(DECKS / "hybrid_periodic.in"), "-var", "spread", spread, "-var", "nsteps", str(nsteps),
-                       "-log", "none"], np, workdir)
+                       "-log", "none", *extra], np, workdir)
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
     rows = [r for r in thermo_table(out) if "hyb[8]" in r]
@@ -19,8 +24,9 @@ def periodic(workdir, spread, np, nsteps=3000):
     return rows
 
 
-def test_random_gas_conserves_mass_and_momentum(workdir):
-    rows = periodic(workdir, RANDOM, 2)
+@pytest.mark.parametrize("extra", [(), SUBCYCLED], ids=["mpm_every1", "mpm_every3"])
+def test_random_gas_conserves_mass_and_momentum(workdir, extra):
+    rows = periodic(workdir, RANDOM, 2, extra=extra)
     after = rows[1:]
     assert after[0]["hyb[3]"] > 1000 and after[0]["hyb[2]"] > 300  # points and hybrid grains exist
     assert all(r["hyb[13]"] > 0 for r in after)  # grains are coupled all along
@@ -33,6 +39,13 @@ def test_random_gas_conserves_mass_and_momentum(workdir):
         assert abs(r["hyb[7]"] - m0) < 1e-10 * m0
         for k in ("hyb[8]", "hyb[9]", "hyb[10]"):
             assert abs(r[k] - rows[0][k]) < 1e-10 * scale, (r["Step"], k, r[k], rows[0][k])
+    # The continuum stepped once per host step, or (mpm_every 3) once per 3, plus the early finishes
+    # before re-neighbouring (a grain moves the 0.5 mm half skin in about 30 steps) and output.
+    continuum_steps = rows[-1]["hyb[30]"]
+    if extra:
+        assert 3000 / 3 <= continuum_steps < 3000 / 2, continuum_steps
+    else:
+        assert continuum_steps == 3000, continuum_steps
 
 
 def test_dump_shows_roles_and_weights(workdir):
@@ -73,20 +86,20 @@ def test_conversion_matches_two_ranks(workdir, np):
     assert other[-1]["hyb[8]"] == pytest.approx(ref[-1]["hyb[8]"], rel=1e-10)
 
 
-def flow(workdir, np, nsteps, extra=""):
+def flow(workdir, np, nsteps, extra="", options=()):
     """The mixture drifts at 0.5 m/s in z through fixed zones; conversions every 100 steps both ways."""
     deck = workdir / "in.flow"
     deck.write_text(f"include {DECKS / 'hybrid_periodic.in'}\n{extra}")
     res = run(HYBRID, ["-in", str(deck), "-var", "spread", RANDOM if not extra else RIGID, "-var", "vz0", "0.5",
-                       "-var", "every", "100", "-var", "nsteps", str(nsteps), "-log", "none"], np, workdir)
+                       "-var", "every", "100", "-var", "nsteps", str(nsteps), "-log", "none", *options], np, workdir)
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
     return [r for r in thermo_table(out) if "hyb[8]" in r]
 
 
-@pytest.mark.parametrize("np", [2, 4])
-def test_flow_through_zones_conserves_mass_and_momentum(workdir, np):
-    rows = flow(workdir, np, 3000)
+@pytest.mark.parametrize("np,options", [(2, ()), (4, ()), (2, SUBCYCLED)], ids=["np2", "np4", "np2_mpm_every3"])
+def test_flow_through_zones_conserves_mass_and_momentum(workdir, np, options):
+    rows = flow(workdir, np, 3000, options=options)
     m0 = rows[0]["hyb[7]"]
     scale = m0 * 0.5
     for r in rows:

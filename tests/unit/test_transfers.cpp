@@ -235,3 +235,53 @@ TEST(Solver, PeriodicBoxConservesMomentum) {
 }
 
 }  // namespace
+
+namespace {
+
+// Sub-cycling: three host steps of dt on the grid of one particles_to_grid, then grid_to_particles with
+// 3 dt, make the same continuum step as one grid_update of 3 dt (velocity, affine matrix, elastic F and
+// position of every point to 1e-12 of their scale), under gravity and with stressed points.
+TEST(Solver, SubcycledGridUpdateMatchesOneLongStep) {
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  sp.gravity[2] = -9.81;
+  const double dt = 2e-4;
+  auto run = [&](int substeps, double step_dt) {
+    mpm::Solver solver(sp, material(), single_rank_box());
+    mpm::ParticleStore store;
+    std::mt19937 rng(7);
+    fill_random(store, rng, 200);
+    auto p = store.views();
+    std::uniform_real_distribution<double> strain(-0.01, 0.01);
+    for (std::size_t i = 0; i < p.count; ++i)
+      for (int e = 0; e < 9; ++e) p.F[i][e] += strain(rng);
+    solver.return_mapping(p);
+    solver.particles_to_grid(p);
+    solver.reverse_exchange();
+    solver.grid_update(step_dt);
+    for (int s = 1; s < substeps; ++s) solver.continue_grid_update(step_dt);
+    solver.forward_exchange();
+    solver.grid_to_particles(p, substeps * step_dt);
+    solver.return_mapping(p);
+    solver.advect(p, substeps * step_dt);
+    std::vector<double> out;
+    for (std::size_t i = 0; i < p.count; ++i) {
+      for (int d = 0; d < 3; ++d) out.push_back(p.v[i][d]);
+      for (int e = 0; e < 9; ++e) out.push_back(p.C[i][e] * sp.h);
+      for (int e = 0; e < 9; ++e) out.push_back(p.F[i][e]);
+      for (int d = 0; d < 3; ++d) out.push_back(p.x[i][d]);
+    }
+    return out;
+  };
+  const std::vector<double> sub = run(3, dt), whole = run(1, 3 * dt), short_step = run(1, dt);
+  ASSERT_EQ(sub.size(), whole.size());
+  double worst = 0.0, apart = 0.0;
+  for (std::size_t i = 0; i < sub.size(); ++i) {
+    worst = std::max(worst, std::abs(sub[i] - whole[i]));
+    apart = std::max(apart, std::abs(short_step[i] - whole[i]));
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(apart, 1e-6);  // the comparison can fail: one step of dt is not the step of 3 dt
+}
+
+}  // namespace

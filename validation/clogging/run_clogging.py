@@ -37,8 +37,9 @@ SEEDS = (32452843, 15485863, 49979693, 67867979, 32452867)  # insertion seeds: p
 GEOMETRY = {"D0": 3 * D, "Ds": 18 * D, "Hfill": 30 * D, "dmean": D}
 VARIANTS = {
     "dem": ("liggghts", {}),
-    "hybrid": ("liggghts-hybrid", {"hybrid": 1, "adaptive": 1}),
-    "continuum": ("liggghts-hybrid", {"hybrid": 1, "allcont": 1, "cell": 1.5 * D}),
+    # measured with the continuum stepping at every host step (mpm_every 1)
+    "hybrid": ("liggghts-hybrid", {"hybrid": 1, "adaptive": 1, "mpmevery": 1}),
+    "continuum": ("liggghts-hybrid", {"hybrid": 1, "allcont": 1, "cell": 1.5 * D, "mpmevery": 1}),
 }
 
 

@@ -69,6 +69,12 @@ class Solver {
   void reverse_exchange() { exchange_.reverse_sum(grid_); }
   /// velocity_old = momentum/mass; velocity = velocity_old + dt (force/mass + g) on owned nodes.
   void grid_update(double dt);
+  /// Sub-cycling, for a host whose step is a fraction of the continuum's: a further host step of dt on
+  /// the same nodes, velocity += dt (force/mass + g) with the force of the last particles_to_grid.
+  /// velocity_old keeps the start of the long step, so grid_to_particles with the long step's length
+  /// then makes the same step as one grid_update of that length (to round-off), and couplers can act
+  /// on the velocity in between.
+  void continue_grid_update(double dt);
   /// Wall constraints on owned nodes inside a wall at the current time. The momentum they remove is
   /// added to wall_impulse().
   void apply_boundary_conditions();
