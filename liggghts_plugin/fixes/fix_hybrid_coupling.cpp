@@ -828,13 +828,15 @@ void FixHybridCoupling::mpm_particles_to_grid() {
   solver_->reverse_exchange();
 }
 
+// The ghost nodes' velocities are read by G2P only: they are copied on the first step of a continuum
+// step (with the masses the coupling's coverage test reads) and before G2P.
 void FixHybridCoupling::mpm_grid_update_and_walls(bool first_substep) {
   if (first_substep)
     solver_->grid_update(update->dt);
   else
     solver_->continue_grid_update(update->dt);
   solver_->apply_boundary_conditions();
-  solver_->forward_exchange();
+  if (first_substep) solver_->forward_exchange();
 }
 
 void FixHybridCoupling::couple_grains() {
@@ -844,7 +846,6 @@ void FixHybridCoupling::couple_grains() {
   shared_nodes_last_ = coupling_->constrain(solver_->grid());
   solver_->apply_boundary_conditions();  // walls act on the common velocity (method.md section 3, stage 10)
   coupling_->adopt_velocity(solver_->grid());
-  solver_->forward_exchange();
   coupling_->forward_exchange();
   // LIGGGHTS integrates with velocity Verlet: a grain's displacement this step is dt (v^n + v^{n+1})/2.
   coupling_->grid_to_grains(g, coupled_.data(), 0.5 * update->dt);
@@ -867,6 +868,7 @@ void FixHybridCoupling::finish_continuum_step() {
 }
 
 void FixHybridCoupling::mpm_grid_to_particles_and_advect(double step) {
+  solver_->forward_exchange();
   mpm::ParticleViews p = point_views();
   solver_->grid_to_particles(p, step);
   solver_->return_mapping(p);

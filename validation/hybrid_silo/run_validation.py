@@ -42,6 +42,10 @@ def curve_error(dem_dir: Path, hyb_dir: Path) -> float:
     return float(np.max(np.abs(mh_at - md[sel]) / md[sel]))
 
 
+def percent(x) -> str:
+    return "not measured" if x is None else f"{100 * x:.1f} %"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=REPO / "results" / "validation" / "hybrid_silo")
@@ -50,12 +54,21 @@ def main() -> int:
     ap.add_argument("--tdischarge", type=float, default=0.7)
     ap.add_argument("--redo", type=int, nargs="*", default=[], metavar="D0_OVER_d",
                     help="run the hybrid again at these D0/d (after a change of the deck's zones); DEM is reused")
+    ap.add_argument("--ratios", type=int, nargs="+", default=list(RATIOS), metavar="D0_OVER_d")
+    ap.add_argument("--mpm-every", type=int, default=1,
+                    help="host steps per continuum step of the hybrid (mpm_every); > 1 writes its own table "
+                         "validation_mpm_everyK.json and plot")
+    ap.add_argument("--dem-rates", type=Path, default=None,
+                    help="a validation.json whose DEM rates stand in for DEM runs missing here (then no curve "
+                         "error: it needs the DEM's time series)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    db = args.out / "validation.json"
+    tag = "" if args.mpm_every == 1 else f"_mpm_every{args.mpm_every}"
+    db = args.out / f"validation{tag}.json"
+    stored = json.loads(args.dem_rates.read_text()) if args.dem_rates else {}
     rows = json.loads(db.read_text()) if db.exists() else {}
     rows = {k: v for k, v in rows.items() if v["ratio"] not in args.redo}
-    for ratio in RATIOS:
+    for ratio in args.ratios:
         for seed in SEEDS:
             key = f"D0_{ratio}d_seed{seed}"
             if key in rows:
@@ -64,7 +77,9 @@ def main() -> int:
             dem_dir = args.dem_sweep / key
             if not (dem_dir / "massflow.txt").exists():
                 dem_dir = args.out / f"{key}_dem"  # run by this script before
-            if (dem_dir / "massflow.txt").exists():
+            if not (dem_dir / "massflow.txt").exists() and key in stored:
+                dem = dict(stored[key]["dem"], workdir=None)
+            elif (dem_dir / "massflow.txt").exists():
                 t, m = read_massflow(dem_dir / "massflow.txt")
                 fit = discharge_rate(t, m)
                 dem = {"rate_kg_s": fit.rate, "rate_err_kg_s": fit.stderr, "workdir": str(dem_dir)}
@@ -73,32 +88,34 @@ def main() -> int:
                 res, _ = run_silo(key, dem_dir, exe="liggghts", np_=args.np, variables=variables)
                 dem = {"rate_kg_s": res.rate_kg_s, "rate_err_kg_s": res.rate_err_kg_s, "workdir": str(dem_dir)}
             print(f"running hybrid {key} ...", flush=True)
-            hyb_dir = args.out / f"{key}_hybrid"
+            hyb_dir = args.out / f"{key}_hybrid{tag}"
             hyb, _ = run_silo(key, hyb_dir, exe="liggghts-hybrid", np_=args.np,
-                              variables={**variables, "hybrid": 1, "adaptive": 1})
+                              variables={**variables, "hybrid": 1, "adaptive": 1, "mpmevery": args.mpm_every})
             rows[key] = {"ratio": ratio, "seed": seed, "dem": dem, "hybrid": hyb.as_dict(),
                          "rate_error": hyb.rate_kg_s / dem["rate_kg_s"] - 1.0,
-                         "curve_error": curve_error(dem_dir, hyb_dir)}
+                         "curve_error": curve_error(dem_dir, hyb_dir) if dem["workdir"] else None,
+                         "mpm_every": args.mpm_every}
             db.write_text(json.dumps(rows, indent=2) + "\n")
             r = rows[key]
             print(f"  DEM {dem['rate_kg_s']:.4f} hybrid {hyb.rate_kg_s:.4f} kg/s ({100 * r['rate_error']:+.1f} %), "
-                  f"curve {100 * r['curve_error']:.1f} %", flush=True)
+                  f"curve {percent(r['curve_error'])}", flush=True)
 
     print("| D0/d | seed | W DEM [kg/s] | W hybrid [kg/s] | rate error | max curve error (m_D >= 10 %) |")
     print("|---|---|---|---|---|---|")
     for key, r in sorted(rows.items(), key=lambda kv: (kv[1]["ratio"], kv[1]["seed"])):
         print(f"| {r['ratio']} | {r['seed']} | {r['dem']['rate_kg_s']:.4f} +- {r['dem']['rate_err_kg_s']:.4f} | "
               f"{r['hybrid']['rate_kg_s']:.4f} +- {r['hybrid']['rate_err_kg_s']:.4f} | "
-              f"{100 * r['rate_error']:+.1f} % | {100 * r['curve_error']:.1f} % |")
+              f"{100 * r['rate_error']:+.1f} % | {percent(r['curve_error'])} |")
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     colours = {7: "tab:blue", 9: "tab:orange", 12: "tab:green"}
     for key, r in rows.items():
         c = colours.get(r["ratio"], "k")
-        td, md = read_massflow(Path(r["dem"]["workdir"]) / "massflow.txt")
         th, mh = read_massflow(Path(r["hybrid"]["workdir"]) / "massflow.txt")
         ls = "-" if r["seed"] == SEEDS[0] else ":"
-        axes[0].plot(td, md, color=c, ls=ls, lw=1.5, label=f"DEM D0={r['ratio']}d seed {r['seed']}")
+        if r["dem"]["workdir"]:
+            td, md = read_massflow(Path(r["dem"]["workdir"]) / "massflow.txt")
+            axes[0].plot(td, md, color=c, ls=ls, lw=1.5, label=f"DEM D0={r['ratio']}d seed {r['seed']}")
         axes[0].plot(th, mh, color=c, ls=ls, lw=0.8, marker=".", ms=2, label=f"hybrid D0={r['ratio']}d")
         axes[1].errorbar(r["ratio"] + (0.1 if r["seed"] == SEEDS[1] else -0.1), 100 * r["rate_error"],
                          yerr=100 * r["hybrid"]["rate_err_kg_s"] / r["dem"]["rate_kg_s"], fmt="o", color=c)
@@ -110,9 +127,10 @@ def main() -> int:
     axes[1].set_xlabel("D0 / d")
     axes[1].set_ylabel("hybrid / DEM rate - 1 [%]")
     axes[1].legend(fontsize=7)
-    fig.suptitle("Adaptive hybrid silo against plain DEM (30 614 grains, np 2)", fontsize=10)
+    fig.suptitle("Adaptive hybrid silo against plain DEM (30 614 grains, np 2"
+                 + (f", continuum every {args.mpm_every} steps)" if tag else ")"), fontsize=10)
     fig.tight_layout()
-    png = REPO / "validation" / "hybrid_silo" / "silo_hybrid_vs_dem.png"
+    png = REPO / "validation" / "hybrid_silo" / f"silo_hybrid_vs_dem{tag}.png"
     fig.savefig(png, dpi=130)
     print(f"wrote {png}")
     return 0
