@@ -175,18 +175,11 @@ void Solver::particles_to_grid(const ParticleViews &p) {
 }
 
 void Solver::grid_update(double dt) {
-  const double *g = params_.gravity;
-  const double damping = params_.local_damping;
   grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
     if (n.mass <= 0.0 || !grid_.owns(i, j, k)) return;
-    for (int d = 0; d < 3; ++d) {
-      n.velocity_old[d] = n.momentum[d] / n.mass;
-      double f = n.force[d] + n.mass * g[d];
-      if (damping > 0.0 && n.velocity_old[d] != 0.0)
-        f -= damping * std::abs(f) * (n.velocity_old[d] > 0.0 ? 1.0 : -1.0);
-      n.velocity[d] = n.velocity_old[d] + dt * f / n.mass;
-    }
+    for (int d = 0; d < 3; ++d) n.velocity_old[d] = n.velocity[d] = n.momentum[d] / n.mass;
   });
+  continue_grid_update(dt);
 }
 
 void Solver::continue_grid_update(double dt) {
