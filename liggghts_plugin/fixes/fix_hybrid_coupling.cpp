@@ -689,7 +689,10 @@ void FixHybridCoupling::follow_decomposition() {
 void FixHybridCoupling::setup(int) {
   // A continuum step left under way by an earlier run (each run finishes its last one) is finished on
   // the atoms as they are, before the grid follows the subdomains.
-  if (substeps_ > 0) finish_continuum_step();
+  if (substeps_ > 0) {
+    collect_elements();
+    finish_continuum_step();
+  }
   follow_decomposition();
   // In setup, not init: LIGGGHTS distributes a mesh's triangles over the ranks in its own setup, so at
   // init of the first run after read_restart a mesh is not yet where the atoms are.
@@ -858,9 +861,9 @@ bool FixHybridCoupling::continuum_step_due() const {
          (next_conversion_ > 0 && step == next_conversion_ - 1);
 }
 
+// The caller has the element lists current (end_of_step collects them; other hooks collect first).
 void FixHybridCoupling::finish_continuum_step() {
   if (substeps_ == 0) return;
-  collect_elements();
   mpm_grid_to_particles_and_advect(substeps_ * update->dt);
   if (training_.max_periods > 0) relax_held_points(substeps_);
   substeps_ = 0;
@@ -964,6 +967,7 @@ void FixHybridCoupling::pre_exchange() {
   if (substeps_ > 0) {
     const Clock::time_point t0 = Clock::now();
     try {
+      collect_elements();  // other fixes' pre_exchange may have added or removed atoms since end_of_step
       finish_continuum_step();
     } catch (const mpm::DomainError &e) {
       deck_error_one(lmp, who(), e.what());

@@ -43,6 +43,13 @@ void fill_random(mpm::ParticleStore &store, std::mt19937 &rng, int n) {
   }
 }
 
+// Elastic states F = scale I + a uniform random perturbation in [-amplitude, amplitude] per entry.
+void strain_randomly(mpm::ParticleViews &p, std::mt19937 &rng, double scale, double amplitude) {
+  std::uniform_real_distribution<double> u(-amplitude, amplitude);
+  for (std::size_t i = 0; i < p.count; ++i)
+    for (int e = 0; e < 9; ++e) p.F[i][e] = (e % 4 == 0 ? scale : 0.0) + u(rng);
+}
+
 class TransferTest : public ::testing::TestWithParam<mpm::KernelType> {};
 
 // P2G conserves mass and linear momentum; G2P then P2G again keeps the grid's momentum (and, for
@@ -124,12 +131,7 @@ TEST(Transfers, InternalForcesSumToZero) {
   std::mt19937 rng(4);
   fill_random(store, rng, 300);
   auto p = store.views();
-  std::uniform_real_distribution<double> u(-0.02, 0.02);
-  for (std::size_t i = 0; i < p.count; ++i) {
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> F(p.F[i]);
-    F = 0.99 * Eigen::Matrix3d::Identity();
-    for (int c = 0; c < 9; ++c) F(c) += u(rng);
-  }
+  strain_randomly(p, rng, 0.99, 0.02);
   solver.return_mapping(p);
   solver.particles_to_grid(p);
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
@@ -252,9 +254,7 @@ TEST(Solver, SubcycledGridUpdateMatchesOneLongStep) {
     std::mt19937 rng(7);
     fill_random(store, rng, 200);
     auto p = store.views();
-    std::uniform_real_distribution<double> strain(-0.01, 0.01);
-    for (std::size_t i = 0; i < p.count; ++i)
-      for (int e = 0; e < 9; ++e) p.F[i][e] += strain(rng);
+    strain_randomly(p, rng, 1.0, 0.01);
     solver.return_mapping(p);
     solver.particles_to_grid(p);
     solver.reverse_exchange();
