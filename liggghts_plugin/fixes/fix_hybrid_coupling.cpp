@@ -851,7 +851,7 @@ void FixHybridCoupling::couple_grains() {
   coupling_->adopt_velocity(solver_->grid());
   coupling_->forward_exchange();
   // LIGGGHTS integrates with velocity Verlet: a grain's displacement this step is dt (v^n + v^{n+1})/2.
-  coupling_->grid_to_grains(g, coupled_.data(), 0.5 * update->dt);
+  coupling_->grid_to_grains(g, 0.5 * update->dt);
   coupled_last_ = s.coupled_grains;
 }
 

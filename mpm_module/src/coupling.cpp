@@ -1,7 +1,10 @@
 #include "mpm/coupling.h"
 
+#include <algorithm>
 #include <array>
+#include <string>
 
+#include "mpm/errors.h"
 #include "mpm/kernels.h"
 
 namespace mpm {
@@ -20,65 +23,111 @@ void Coupling::set_decomposition(const Decomposition &dec) {
   exchange_.set_decomposition(dec);
 }
 
-namespace {
-// A grain's stencil weights along each axis (no gradients: the coupling moves momentum only).
-template <class K>
-struct AxisWeights {
-  int base[3];
-  std::array<double, K::width> w[3];
-  AxisWeights(const double x[3], const double origin[3], double inv_h) {
-    std::array<double, K::width> dw;
-    for (int d = 0; d < 3; ++d) base[d] = K::stencil((x[d] - origin[d]) * inv_h, w[d], dw);
+void radix_sort_by_upper_word(std::vector<std::uint64_t> &keys, std::vector<std::uint64_t> &scratch) {
+  constexpr int kDigitBits = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
+  std::uint64_t largest = 0;
+  for (std::uint64_t k : keys) largest = std::max(largest, k >> 32);
+  scratch.resize(keys.size());
+  std::array<std::size_t, kBuckets> count;
+  for (int shift = 32; shift < 64 && (largest >> (shift - 32)) != 0; shift += kDigitBits) {
+    count.fill(0);
+    for (std::uint64_t k : keys) ++count[(k >> shift) & (kBuckets - 1)];
+    std::size_t sum = 0;
+    for (std::size_t &c : count) {
+      const std::size_t here = c;
+      c = sum;
+      sum += here;
+    }
+    for (std::uint64_t k : keys) scratch[count[(k >> shift) & (kBuckets - 1)]++] = k;
+    keys.swap(scratch);
   }
-};
-}  // namespace
+}
+
+// Candidate grains sorted by the first node of their stencil, their weights kept per grain. Keys are
+// the stencil's first node numbered over the grid's box, k fastest (the order of a block's nodes).
+template <class K>
+void Coupling::group_by_stencil(const GrainViews &g, const unsigned char *candidate) {
+  constexpr int W = K::width;
+  const double inv_h = 1.0 / h_;
+  const std::array<int, 3> &lo = grid_.box_lo(), &hi = grid_.box_hi();
+  const std::uint64_t n1 = static_cast<std::uint64_t>(hi[1] - lo[1]), n2 = static_cast<std::uint64_t>(hi[2] - lo[2]);
+  plan_count_ = g.count;
+  weights_.resize(g.count * 3 * W);
+  bases_.resize(g.count * 3);
+  order_.clear();
+  std::array<double, W> w, dw;
+  for (std::size_t n = 0; n < g.count; ++n) {
+    if (!candidate[n]) continue;
+    const double *x = g.x[n];
+    int *base = &bases_[3 * n];
+    for (int d = 0; d < 3; ++d) {
+      base[d] = K::stencil((x[d] - origin_[d]) * inv_h, w, dw);
+      for (int a = 0; a < W; ++a) weights_[(3 * n + d) * W + a] = w[a];
+    }
+    // A stencil beyond the box has nodes with no MPM mass here: the grain cannot be coupled.
+    if (!grid_.in_box(base[0], base[1], base[2]) || !grid_.in_box(base[0] + W - 1, base[1] + W - 1, base[2] + W - 1))
+      continue;
+    const std::uint64_t key = (static_cast<std::uint64_t>(base[0] - lo[0]) * n1 + static_cast<std::uint64_t>(base[1] - lo[1])) * n2 +
+                              static_cast<std::uint64_t>(base[2] - lo[2]);
+    order_.push_back(key << 32 | static_cast<std::uint64_t>(n));
+  }
+  radix_sort_by_upper_word(order_, sort_scratch_);
+}
 
 template <class K>
 CouplingSummary Coupling::scatter(const SparseGrid &mpm, const GrainViews &g, const unsigned char *candidate,
                                   unsigned char *coupled) {
-  CouplingSummary s;
-  const double inv_h = 1.0 / h_;
   constexpr int W = K::width;
-  // Whether a stencil is covered depends on its first node only, and the host keeps its atoms sorted
-  // in space: consecutive grains mostly share a stencil, so the last answer is kept.
-  int last_base[3] = {0, 0, 0};
-  bool have_last = false, last_covered = false;
-  for (std::size_t n = 0; n < g.count; ++n) {
-    coupled[n] = 0;
-    if (!candidate[n]) continue;
-    const AxisWeights<K> st(g.x[n], origin_, inv_h);
-    const bool same = have_last && st.base[0] == last_base[0] && st.base[1] == last_base[1] && st.base[2] == last_base[2];
-    bool covered = same ? last_covered : true;
-    if (!same) {
-      for (int a = 0; a < W && covered; ++a)
-        for (int b = 0; b < W && covered; ++b)
-          for (int c = 0; c < W && covered; ++c) {
-            const GridNode *node = mpm.find(st.base[0] + a, st.base[1] + b, st.base[2] + c);
-            covered = node && node->mass > 0.0;
-          }
-      for (int d = 0; d < 3; ++d) last_base[d] = st.base[d];
-      have_last = true;
-      last_covered = covered;
-    }
-    if (!covered) continue;
-    coupled[n] = 1;
-    ++s.coupled_grains;
-    const double m = *g.mass[n];
-    const double *v = g.v[n];
-    for (int a = 0; a < W; ++a)
-      for (int b = 0; b < W; ++b) {
-        const double mab = m * st.w[0][a] * st.w[1][b];
-        GridNode *row[W];
-        grid_.touch_row<W>(st.base[0] + a, st.base[1] + b, st.base[2], row);
-        for (int c = 0; c < W; ++c) {
-          GridNode &node = *row[c];
-          const double wm = mab * st.w[2][c];
-          node.mass += wm;
-          node.momentum[0] += wm * v[0];
-          node.momentum[1] += wm * v[1];
-          node.momentum[2] += wm * v[2];
+  std::fill(coupled, coupled + g.count, static_cast<unsigned char>(0));
+  group_by_stencil<K>(g, candidate);
+  coupled_runs_.clear();
+  CouplingSummary s;
+  for (std::size_t r = 0; r < order_.size();) {
+    const std::uint64_t key = order_[r] >> 32;
+    std::size_t end = r + 1;
+    while (end < order_.size() && (order_[end] >> 32) == key) ++end;
+    const int *base = &bases_[3 * static_cast<std::uint32_t>(order_[r])];
+    // A run is coupled when every node of its stencil carries MPM mass (ghosts included).
+    bool covered = true;
+    for (int a = 0; a < W && covered; ++a)
+      for (int b = 0; b < W && covered; ++b)
+        for (int c = 0; c < W && covered; ++c) {
+          const GridNode *node = mpm.find(base[0] + a, base[1] + b, base[2] + c);
+          covered = node && node->mass > 0.0;
         }
+    if (covered) {
+      // mass and momentum of the run's grains per stencil node, then added to the grid once
+      double sum[W][W][W][4] = {};
+      for (std::size_t e = r; e < end; ++e) {
+        const std::size_t n = static_cast<std::uint32_t>(order_[e]);
+        coupled[n] = 1;
+        const double *w = &weights_[3 * n * W];
+        const double m = *g.mass[n];
+        const double *v = g.v[n];
+        const double mv[4] = {m, m * v[0], m * v[1], m * v[2]};
+        for (int a = 0; a < W; ++a)
+          for (int b = 0; b < W; ++b) {
+            const double wab = w[a] * w[W + b];
+            for (int c = 0; c < W; ++c) {
+              const double wt = wab * w[2 * W + c];
+              for (int q = 0; q < 4; ++q) sum[a][b][c][q] += wt * mv[q];
+            }
+          }
       }
+      for (int a = 0; a < W; ++a)
+        for (int b = 0; b < W; ++b) {
+          GridNode *row[W];
+          grid_.touch_row<W>(base[0] + a, base[1] + b, base[2], row);
+          for (int c = 0; c < W; ++c) {
+            row[c]->mass += sum[a][b][c][0];
+            for (int d = 0; d < 3; ++d) row[c]->momentum[d] += sum[a][b][c][1 + d];
+          }
+        }
+      coupled_runs_.push_back(Run{{base[0], base[1], base[2]}, static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(end)});
+      s.coupled_grains += end - r;
+    }
+    r = end;
   }
   return s;
 }
@@ -117,38 +166,51 @@ void Coupling::adopt_velocity(const SparseGrid &mpm) {
 }
 
 template <class K>
-void Coupling::gather(GrainViews &g, const unsigned char *coupled, double position_factor) const {
-  const double inv_h = 1.0 / h_;
+void Coupling::gather(GrainViews &g, double position_factor) const {
   constexpr int W = K::width;
-  for (std::size_t n = 0; n < g.count; ++n) {
-    if (!coupled[n]) continue;
-    const AxisWeights<K> st(g.x[n], origin_, inv_h);
-    double dv[3] = {0, 0, 0};
+  if (g.count != plan_count_)
+    throw DomainError("coupling: grid_to_grains got " + std::to_string(g.count) + " grains, grains_to_grid " +
+                      std::to_string(plan_count_));
+  for (const Run &run : coupled_runs_) {
+    // the stencil's velocity increments, read once for the run
+    double inc[W][W][W][3];
     for (int a = 0; a < W; ++a)
       for (int b = 0; b < W; ++b) {
-        const double wab = st.w[0][a] * st.w[1][b];
         const GridNode *row[W];
-        grid_.at_row<W>(st.base[0] + a, st.base[1] + b, st.base[2], row);
-        for (int c = 0; c < W; ++c) {
-          const GridNode &node = *row[c];
-          const double wt = wab * st.w[2][c];
-          for (int d = 0; d < 3; ++d) dv[d] += wt * (node.velocity[d] - node.velocity_old[d]);
-        }
+        grid_.at_row<W>(run.base[0] + a, run.base[1] + b, run.base[2], row);
+        for (int c = 0; c < W; ++c)
+          for (int d = 0; d < 3; ++d) inc[a][b][c][d] = row[c]->velocity[d] - row[c]->velocity_old[d];
       }
-    double *v = g.v[n];
-    double *x = g.x[n];
-    for (int d = 0; d < 3; ++d) {
-      v[d] += dv[d];
-      x[d] += position_factor * dv[d];
+    for (std::uint32_t e = run.begin; e < run.end; ++e) {
+      const std::size_t n = static_cast<std::uint32_t>(order_[e]);
+      const double *w = &weights_[3 * n * W];
+      // contracted one axis at a time: short independent sums instead of one chain of W^3 additions
+      double dv[3] = {0, 0, 0};
+      for (int a = 0; a < W; ++a) {
+        double along_a[3] = {0, 0, 0};
+        for (int b = 0; b < W; ++b) {
+          double along_b[3] = {0, 0, 0};
+          for (int c = 0; c < W; ++c)
+            for (int d = 0; d < 3; ++d) along_b[d] += w[2 * W + c] * inc[a][b][c][d];
+          for (int d = 0; d < 3; ++d) along_a[d] += w[W + b] * along_b[d];
+        }
+        for (int d = 0; d < 3; ++d) dv[d] += w[a] * along_a[d];
+      }
+      double *v = g.v[n];
+      double *x = g.x[n];
+      for (int d = 0; d < 3; ++d) {
+        v[d] += dv[d];
+        x[d] += position_factor * dv[d];
+      }
     }
   }
 }
 
-void Coupling::grid_to_grains(GrainViews &g, const unsigned char *coupled, double position_factor) const {
+void Coupling::grid_to_grains(GrainViews &g, double position_factor) const {
   if (kernel_ == KernelType::QuadraticBSpline)
-    gather<QuadraticBSpline>(g, coupled, position_factor);
+    gather<QuadraticBSpline>(g, position_factor);
   else
-    gather<LinearHat>(g, coupled, position_factor);
+    gather<LinearHat>(g, position_factor);
 }
 
 }  // namespace mpm

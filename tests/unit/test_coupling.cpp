@@ -2,11 +2,16 @@
 // and the common velocity of a uniform mixture.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
 #include <memory>
 #include <random>
 #include <vector>
 
 #include "mpm/coupling.h"
+#include "mpm/kernels.h"
 #include "mpm/seeding.h"
 #include "mpm/solver.h"
 #include "unit_fixtures.h"
@@ -69,7 +74,7 @@ void coupled_step(mpm::Solver &s, mpm::Coupling &c, mpm::ParticleStore &store, G
   c.adopt_velocity(s.grid());
   s.forward_exchange();
   c.forward_exchange();
-  c.grid_to_grains(gv, g.coupled.data(), dt);
+  c.grid_to_grains(gv, dt);
   s.grid_to_particles(p, dt);
   s.return_mapping(p);
   s.advect(p, dt);
@@ -198,6 +203,99 @@ TEST_P(CouplingTest, UniformMixtureTakesMeanVelocity) {
     }
   }
   EXPECT_GT(checked, 20);
+}
+
+// Grains are scattered and gathered a shared stencil at a time, in an order of their own. Shuffled
+// grains, many to a stencil: every node's DEM mass and momentum, and every grain's increment, equal the
+// per-grain sums N_ig m_g and sum_i N_ig (v_i - v_old_i) (1e-13 of their scale).
+TEST_P(CouplingTest, StencilRunsMatchPerGrainSums) {
+  mpm::Solver &s = *solver;
+  mpm::Coupling &c = *coupling;
+  seed_cube(0.2, 0.8);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> vel(-1, 1), pos(0.2, 0.8), mass(0.01, 0.03);
+  mpm::ParticleViews p = store.views();
+  for (std::size_t i = 0; i < p.count; ++i)
+    for (int d = 0; d < 3; ++d) p.v[i][d] = vel(rng);
+  Grains g;
+  for (int i = 0; i < 3000; ++i)
+    g.add(Eigen::Vector3d(pos(rng), pos(rng), pos(rng)), Eigen::Vector3d(vel(rng), vel(rng), vel(rng)), mass(rng));
+  for (int i = 0; i < 3000; i += 7) g.candidate[i] = 0;
+  mpm::GrainViews gv = g.views();
+  s.particles_to_grid(p);
+  s.reverse_exchange();
+  s.grid_update(1e-4);
+  s.apply_boundary_conditions();
+  s.forward_exchange();
+  const mpm::CouplingSummary sum = c.grains_to_grid(s.grid(), gv, g.candidate.data(), g.coupled.data());
+  ASSERT_GT(sum.coupled_grains, 1000u);
+  const double *o = s.params().origin;
+  const double h = s.params().h;
+  auto for_each_weight = [&](std::size_t i, auto &&f) {
+    if (GetParam() == mpm::KernelType::QuadraticBSpline) {
+      const mpm::Stencil3<mpm::QuadraticBSpline> st(&g.x[3 * i], o, h);
+      for (int n = 0; n < st.size; ++n) f(st.base[0] + n / 9, st.base[1] + n / 3 % 3, st.base[2] + n % 3, st.weight[n]);
+    } else {
+      const mpm::Stencil3<mpm::LinearHat> st(&g.x[3 * i], o, h);
+      for (int n = 0; n < st.size; ++n) f(st.base[0] + n / 4, st.base[1] + n / 2 % 2, st.base[2] + n % 2, st.weight[n]);
+    }
+  };
+  std::map<std::array<int, 3>, std::array<double, 4>> expected;
+  std::size_t coupled = 0;
+  for (std::size_t i = 0; i < g.m.size(); ++i) {
+    if (!g.coupled[i]) continue;
+    ++coupled;
+    EXPECT_TRUE(g.candidate[i]);
+    for_each_weight(i, [&](int a, int b, int k, double w) {
+      std::array<double, 4> &e = expected[{a, b, k}];
+      e[0] += w * g.m[i];
+      for (int d = 0; d < 3; ++d) e[1 + d] += w * g.m[i] * g.v[3 * i + d];
+    });
+  }
+  EXPECT_EQ(coupled, sum.coupled_grains);
+  for (const auto &[node, e] : expected) {
+    const mpm::GridNode *n = c.grid().find(node[0], node[1], node[2]);
+    ASSERT_NE(n, nullptr);
+    EXPECT_NEAR(n->mass, e[0], 1e-13 * 0.03 * 3000);
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(n->momentum[d], e[1 + d], 1e-13 * 0.03 * 3000);
+  }
+  c.reverse_exchange();
+  c.constrain(s.grid());
+  s.apply_boundary_conditions();
+  c.adopt_velocity(s.grid());
+  c.forward_exchange();
+  std::vector<double> dv(3 * g.m.size(), 0.0);
+  for (std::size_t i = 0; i < g.m.size(); ++i) {
+    if (!g.coupled[i]) continue;
+    for_each_weight(i, [&](int a, int b, int k, double w) {
+      const mpm::GridNode *n = c.grid().find(a, b, k);
+      for (int d = 0; d < 3; ++d) dv[3 * i + d] += w * (n->velocity[d] - n->velocity_old[d]);
+    });
+  }
+  const std::vector<double> v0 = g.v;
+  c.grid_to_grains(gv, 1e-4);
+  double largest = 0.0;
+  for (std::size_t i = 0; i < 3 * g.m.size(); ++i) {
+    EXPECT_NEAR(g.v[i] - v0[i], dv[i], 1e-13);
+    largest = std::max(largest, std::abs(dv[i]));
+  }
+  EXPECT_GT(largest, 0.1);  // the increments are not trivially zero
+}
+
+// The coupling's ordering: ascending upper words, stable among equal ones, a permutation of its input,
+// for keys spanning one, two and three 11-bit digits.
+TEST(CouplingOrder, RadixSortIsStableAndComplete) {
+  std::mt19937 rng(5);
+  for (std::uint64_t range : {std::uint64_t{1}, std::uint64_t{1000}, std::uint64_t{1} << 20, std::uint64_t{1} << 31}) {
+    std::uniform_int_distribution<std::uint64_t> key(0, range - 1);
+    std::vector<std::uint64_t> keys, scratch;
+    for (std::uint64_t i = 0; i < 5000; ++i) keys.push_back(key(rng) << 32 | i);
+    std::vector<std::uint64_t> expected = keys;
+    std::stable_sort(expected.begin(), expected.end(),
+                     [](std::uint64_t a, std::uint64_t b) { return (a >> 32) < (b >> 32); });
+    mpm::radix_sort_by_upper_word(keys, scratch);
+    EXPECT_EQ(keys, expected) << "key range " << range;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, CouplingTest,

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "mpm/grid.h"
@@ -56,24 +57,44 @@ class Coupling {
   /// After the walls have acted on the MPM velocity: the DEM node takes it as its final velocity.
   void adopt_velocity(const SparseGrid &mpm);
   void forward_exchange() { exchange_.forward_copy(grid_); }
-  /// v_g += dv = sum_i N_ig (v_i - v_old_i) for coupled grains, and x_g += position_factor dv, so that the
-  /// step's displacement matches the corrected velocity. The factor depends on the host's integrator:
-  /// dt for symplectic Euler (x = x^n + dt v^{n+1}); dt/2 for velocity Verlet, whose displacement is
-  /// dt (v^n + v^{n+1})/2 (with dt a static coupled grain creeps by dt^2 a/2 per step).
-  void grid_to_grains(GrainViews &g, const unsigned char *coupled, double position_factor) const;
+  /// v_g += dv = sum_i N_ig (v_i - v_old_i) for the grains grains_to_grid coupled, and
+  /// x_g += position_factor dv, so that the step's displacement matches the corrected velocity. `g` must
+  /// be that call's grains, not moved since: the call's plan is reused. The factor depends on the
+  /// host's integrator: dt for symplectic Euler (x = x^n + dt v^{n+1}); dt/2 for velocity Verlet,
+  /// whose displacement is dt (v^n + v^{n+1})/2 (with dt a static coupled grain creeps by dt^2 a/2 per
+  /// step).
+  void grid_to_grains(GrainViews &g, double position_factor) const;
 
   const SparseGrid &grid() const { return grid_; }
 
  private:
   template <class K> CouplingSummary scatter(const SparseGrid &mpm, const GrainViews &g, const unsigned char *candidate,
                                              unsigned char *coupled);
-  template <class K> void gather(GrainViews &g, const unsigned char *coupled, double position_factor) const;
+  template <class K> void gather(GrainViews &g, double position_factor) const;
+  template <class K> void group_by_stencil(const GrainViews &g, const unsigned char *candidate);
 
   KernelType kernel_;
   double origin_[3];
   double h_;
   SparseGrid grid_;
   GridExchange exchange_;
+
+  // The step's plan, made by grains_to_grid and read by grid_to_grains (the grains do not move in
+  // between): candidate grains in order of their stencil's first node, their weights, and the runs of
+  // grains that share a stencil. A run's 27 nodes are read and written once for all its grains,
+  // instead of once per grain (about 70 grains share a stencil at cells of 4 d).
+  struct Run {
+    int base[3];
+    std::uint32_t begin, end;  ///< into order_
+  };
+  std::size_t plan_count_ = 0;
+  std::vector<std::uint64_t> order_, sort_scratch_;  ///< (stencil key << 32) | grain index
+  std::vector<double> weights_;                       ///< 3 W per grain, indexed by grain
+  std::vector<int> bases_;                            ///< 3 per grain
+  std::vector<Run> coupled_runs_;
 };
+
+/// Sorts keys ascending by their upper 32 bits (LSD radix, 11-bit digits, stable); `scratch` is reused.
+void radix_sort_by_upper_word(std::vector<std::uint64_t> &keys, std::vector<std::uint64_t> &scratch);
 
 }  // namespace mpm
