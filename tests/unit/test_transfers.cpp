@@ -1,6 +1,8 @@
 // Particle-grid transfers on one rank: conservation of mass, momentum and (APIC) angular momentum.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -82,6 +84,78 @@ TEST_P(TransferTest, RoundTripConservesMomenta) {
   EXPECT_LT((g2.p - g1.p).norm(), 1e-12 * g1.p.norm());
   if (GetParam() == mpm::KernelType::QuadraticBSpline) {
     EXPECT_LT((g2.L - g1.L).norm(), 1e-12 * g1.L.norm());
+  }
+}
+
+// The host's order of its points cannot change the transfers' result (a host such as LIGGGHTS re-sorts
+// its atoms). The same 4000 random points (velocities, affine matrices, stresses) in reversed
+// order give every node the same mass, momentum and force, and every point the same velocity, affine
+// matrix and F after a step, to 1e-12 of their scale.
+TEST_P(TransferTest, ResultDoesNotDependOnPointOrder) {
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  sp.kernel = GetParam();
+  sp.gravity[2] = -9.81;
+  std::mt19937 rng(21);
+  mpm::ParticleStore forward, reversed;
+  fill_random(forward, rng, 4000);
+  mpm::ParticleViews pf = forward.views();
+  strain_randomly(pf, rng, 1.0, 0.01);
+  std::uniform_real_distribution<double> grad(-5, 5);
+  for (std::size_t i = 0; i < pf.count; ++i)
+    for (int e = 0; e < 9; ++e) pf.C[i][e] = grad(rng);
+  for (std::size_t i = pf.count; i-- > 0;) {
+    const std::size_t j = reversed.add(pf.x[i], pf.v[i], *pf.mass[i], *pf.volume0[i]);
+    mpm::ParticleViews pr = reversed.views();
+    for (int e = 0; e < 9; ++e) {
+      pr.C[j][e] = pf.C[i][e];
+      pr.F[j][e] = pf.F[i][e];
+    }
+  }
+  mpm::ParticleViews pr = reversed.views();
+  mpm::Solver a(sp, material(), single_rank_box()), b(sp, material(), single_rank_box());
+  a.return_mapping(pf);
+  b.return_mapping(pr);
+  a.particles_to_grid(pf);
+  b.particles_to_grid(pr);
+  double mass_scale = 0.0, momentum_scale = 0.0, force_scale = 0.0;
+  a.grid().for_each_node([&](int, int, int, mpm::GridNode &n) {
+    mass_scale = std::max(mass_scale, n.mass);
+    for (int d = 0; d < 3; ++d) {
+      momentum_scale = std::max(momentum_scale, std::abs(n.momentum[d]));
+      force_scale = std::max(force_scale, std::abs(n.force[d]));
+    }
+  });
+  ASSERT_GT(force_scale, 0.0);
+  std::size_t compared = 0;
+  a.grid().for_each_node([&](int i, int j, int k, mpm::GridNode &n) {
+    if (n.mass <= 0.0) return;
+    const mpm::GridNode *m = b.grid().find(i, j, k);
+    ASSERT_NE(m, nullptr);
+    EXPECT_NEAR(n.mass, m->mass, 1e-12 * mass_scale);
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_NEAR(n.momentum[d], m->momentum[d], 1e-12 * momentum_scale);
+      EXPECT_NEAR(n.force[d], m->force[d], 1e-12 * force_scale);
+    }
+    ++compared;
+  });
+  EXPECT_GT(compared, 500u);
+  const double dt = 1e-4;
+  for (mpm::Solver *s : {&a, &b}) {
+    s->reverse_exchange();
+    s->grid_update(dt);
+    s->forward_exchange();
+  }
+  a.grid_to_particles(pf, dt);
+  b.grid_to_particles(pr, dt);
+  const std::size_t n = pf.count;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = n - 1 - i;
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(pf.v[i][d], pr.v[j][d], 1e-12);
+    for (int e = 0; e < 9; ++e) {
+      EXPECT_NEAR(pf.C[i][e] * sp.h, pr.C[j][e] * sp.h, 1e-12);
+      EXPECT_NEAR(pf.F[i][e], pr.F[j][e], 1e-12);
+    }
   }
 }
 
