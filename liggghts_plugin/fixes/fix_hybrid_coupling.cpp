@@ -845,11 +845,17 @@ void FixHybridCoupling::mpm_grid_update_and_walls(bool first_substep) {
 void FixHybridCoupling::couple_grains() {
   mpm::GrainViews g = grain_views();
   const mpm::CouplingSummary s = coupling_->grains_to_grid(solver_->grid(), g, candidate_.data(), coupled_.data());
+  // The exchanges are timed apart: besides the transfer they hold the wait for slower ranks, which on
+  // the steps without P2G is where the DEM's own imbalance between ranks shows first.
+  Clock::time_point tx = Clock::now();
   coupling_->reverse_exchange();
+  coupling_exchange_seconds_ += seconds_since(tx);
   shared_nodes_last_ = coupling_->constrain(solver_->grid());
   solver_->apply_boundary_conditions();  // walls act on the common velocity (method.md section 3, stage 10)
   coupling_->adopt_velocity(solver_->grid());
+  tx = Clock::now();
   coupling_->forward_exchange();
+  coupling_exchange_seconds_ += seconds_since(tx);
   // LIGGGHTS integrates with velocity Verlet: a grain's displacement this step is dt (v^n + v^{n+1})/2.
   coupling_->grid_to_grains(g, 0.5 * update->dt);
   coupled_last_ = s.coupled_grains;
@@ -1583,6 +1589,7 @@ double FixHybridCoupling::compute_vector(int n) {
   MPI_Allreduce(&conversion_seconds_, &sums[27], 1, MPI_DOUBLE, MPI_MAX, world);
   sums[28] = last_conversion_[5];
   sums[29] = continuum_steps_;
+  MPI_Allreduce(&coupling_exchange_seconds_, &sums[30], 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(wall_force_, &sums[14], 3, MPI_DOUBLE, MPI_SUM, world);
   for (int d = 0; d < 3; ++d) sums[17 + d] = sums[4] > 0 ? sums[17 + d] / sums[4] : 0.0;  // hybrid band's centre
   std::memcpy(vector_cache_, sums, sizeof sums);

@@ -87,5 +87,7 @@ def test_tiny_adaptive_silo_has_all_zones_and_conserves_mass(tmp_path):
     assert s["discharged_mass"] > 0
     largest = 2500 * 4 / 3 * np.pi * (0.55 * 0.003) ** 3
     assert -2 * largest <= s["mass_lost"] <= 1e-12 * s["mass_filled"]
-    # the oracle and the conversions are timed apart from the coupled step
+    # the oracle and the conversions are timed apart from the coupled step, and the coupling's ghost
+    # exchanges (with the wait for the other rank) as a part of the coupling stages
     assert h["conversion_seconds"] > 0
+    assert 0 < h["coupling_exchange_seconds"] < h["coupling_seconds"], h
