@@ -61,6 +61,9 @@ def main() -> int:
     ap.add_argument("--dem-rates", type=Path, default=None,
                     help="a validation.json whose DEM rates stand in for DEM runs missing here (then no curve "
                          "error: it needs the DEM's time series)")
+    ap.add_argument("--curves", action="store_true",
+                    help="for stored rows without a curve error (their DEM rate stood in from --dem-rates): run "
+                         "the DEM arm here and measure the curve against the stored hybrid run")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     tag = "" if args.mpm_every == 1 else f"_mpm_every{args.mpm_every}"
@@ -71,6 +74,20 @@ def main() -> int:
     for ratio in args.ratios:
         for seed in SEEDS:
             key = f"D0_{ratio}d_seed{seed}"
+            if key in rows and args.curves and rows[key]["curve_error"] is None:
+                dem_dir = args.out / f"{key}_dem"
+                if not (dem_dir / "massflow.txt").exists():
+                    print(f"running DEM {key} for its curve ...", flush=True)
+                    run_silo(key, dem_dir, exe="liggghts", np_=args.np,
+                             variables={"D0": ratio * D, "dmean": D, "seed": seed, "tdischarge": args.tdischarge})
+                t, m = read_massflow(dem_dir / "massflow.txt")
+                fit = discharge_rate(t, m)
+                r = rows[key]
+                r["dem"] = {"rate_kg_s": fit.rate, "rate_err_kg_s": fit.stderr, "workdir": str(dem_dir)}
+                r["rate_error"] = r["hybrid"]["rate_kg_s"] / fit.rate - 1.0
+                r["curve_error"] = curve_error(dem_dir, Path(r["hybrid"]["workdir"]))
+                db.write_text(json.dumps(rows, indent=2) + "\n")
+                print(f"  DEM {fit.rate:.4f} kg/s, curve {percent(r['curve_error'])}", flush=True)
             if key in rows:
                 continue
             variables = {"D0": ratio * D, "dmean": D, "seed": seed, "tdischarge": args.tdischarge}
