@@ -50,6 +50,26 @@ def test_tiny_silo_thermo_identical_to_stock(tmp_path):
     assert rows["hybrid"] == rows["stock"]
 
 
+def test_tiny_silo_holds_the_orifice_closed_for_tclosed(tmp_path):
+    # The control arm of validation (a): the same settled bed, then tclosed more with the orifice closed.
+    logs = {}
+    for name, extra in (("plain", {}), ("held", {"tclosed": 0.01})):
+        wd = tmp_path / name
+        wd.mkdir()
+        logs[name] = run_tiny(HYBRID, 1, wd, extra)
+    settled = [next(l for l in logs[n].splitlines() if l.startswith("SILO_SETTLED")) for n in ("plain", "held")]
+    assert settled[0] == settled[1]
+    dt = parse_summary(logs["held"], "SILO_SUMMARY")["dt"]
+    held_steps = int(np.ceil(0.01 / dt))
+    assert f"SILO_PHASE orifice held closed for 0.01 s ({held_steps} steps)" in logs["held"]
+    last_step = {n: int(thermo_rows(logs[n])[-1].split()[0]) for n in logs}
+    assert last_step["held"] - last_step["plain"] == held_steps
+    # the discharge itself is as long, and the bed still empties through the orifice
+    s = parse_summary(logs["held"], "SILO_SUMMARY")
+    assert s["discharge_time"] == pytest.approx(TINY["tdischarge"], abs=dt)
+    assert s["discharged_count"] >= 5 and s["lost"] == 0
+
+
 # The hybrid variant of the tiny silo: cells of 2 d, so that it has a continuum core and a hybrid shell.
 TINY_HYBRID = {"hybrid": 1, "cell": 0.006, "zdisc": 0.006, "every": 200, "trelax": 0.005}
 

@@ -31,6 +31,7 @@ D = 0.003
 SEEDS = (32452843, 15485863)
 RATIOS = (7, 9, 12)
 CURVE_FROM = 0.10  # of the DEM's final discharged mass
+TRELAX = 0.02  # the hybrid deck's trelax: its bed rests this long with the orifice closed after conversion
 
 
 def curve_error(dem_dir: Path, hyb_dir: Path) -> float:
@@ -64,9 +65,16 @@ def main() -> int:
     ap.add_argument("--curves", action="store_true",
                     help="for stored rows without a curve error (their DEM rate stood in from --dem-rates): run "
                          "the DEM arm here and measure the curve against the stored hybrid run")
+    ap.add_argument("--held-control", action="store_true",
+                    help="also run the DEM with the orifice held closed for the hybrid's trelax after settling "
+                         "(-var tclosed): the same bed and the same delay as the hybrid. Gives the DEM's own "
+                         "curve scatter (held DEM against DEM) and the hybrid against the held DEM; writes "
+                         "validation_..._held.json")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     tag = "" if args.mpm_every == 1 else f"_mpm_every{args.mpm_every}"
+    if args.held_control:
+        tag += "_held"
     db = args.out / f"validation{tag}.json"
     stored = json.loads(args.dem_rates.read_text()) if args.dem_rates else {}
     rows = json.loads(db.read_text()) if db.exists() else {}
@@ -116,6 +124,20 @@ def main() -> int:
             r = rows[key]
             print(f"  DEM {dem['rate_kg_s']:.4f} hybrid {hyb.rate_kg_s:.4f} kg/s ({100 * r['rate_error']:+.1f} %), "
                   f"curve {percent(r['curve_error'])}", flush=True)
+            if args.held_control and dem["workdir"]:
+                print(f"running DEM {key} with the orifice held closed {TRELAX} s ...", flush=True)
+                held_dir = args.out / f"{key}_dem_held"
+                held, _ = run_silo(key, held_dir, exe="liggghts", np_=args.np, variables={**variables, "tclosed": TRELAX})
+                r["dem_held"] = {"rate_kg_s": held.rate_kg_s, "rate_err_kg_s": held.rate_err_kg_s,
+                                 "workdir": str(held_dir)}
+                r["held_rate_error"] = held.rate_kg_s / dem["rate_kg_s"] - 1.0
+                r["held_curve_error"] = curve_error(dem_dir, held_dir)
+                r["rate_error_vs_held"] = hyb.rate_kg_s / held.rate_kg_s - 1.0
+                r["curve_error_vs_held"] = curve_error(held_dir, hyb_dir)
+                db.write_text(json.dumps(rows, indent=2) + "\n")
+                print(f"  held DEM {held.rate_kg_s:.4f} kg/s ({100 * r['held_rate_error']:+.1f} %), curve against "
+                      f"DEM {percent(r['held_curve_error'])}; hybrid against held DEM: rate "
+                      f"{100 * r['rate_error_vs_held']:+.1f} %, curve {percent(r['curve_error_vs_held'])}", flush=True)
 
     print("| D0/d | seed | W DEM [kg/s] | W hybrid [kg/s] | rate error | max curve error (m_D >= 10 %) |")
     print("|---|---|---|---|---|---|")
@@ -123,6 +145,14 @@ def main() -> int:
         print(f"| {r['ratio']} | {r['seed']} | {r['dem']['rate_kg_s']:.4f} +- {r['dem']['rate_err_kg_s']:.4f} | "
               f"{r['hybrid']['rate_kg_s']:.4f} +- {r['hybrid']['rate_err_kg_s']:.4f} | "
               f"{100 * r['rate_error']:+.1f} % | {percent(r['curve_error'])} |")
+    held_rows = [r for r in rows.values() if "dem_held" in r]
+    if held_rows:
+        print("\n| D0/d | seed | W held DEM [kg/s] | held DEM - DEM: rate / curve | hybrid - held DEM: rate / curve |")
+        print("|---|---|---|---|---|")
+        for r in sorted(held_rows, key=lambda r: (r["ratio"], r["seed"])):
+            print(f"| {r['ratio']} | {r['seed']} | {r['dem_held']['rate_kg_s']:.4f} +- {r['dem_held']['rate_err_kg_s']:.4f} | "
+                  f"{100 * r['held_rate_error']:+.1f} % / {percent(r['held_curve_error'])} | "
+                  f"{100 * r['rate_error_vs_held']:+.1f} % / {percent(r['curve_error_vs_held'])} |")
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     colours = {7: "tab:blue", 9: "tab:orange", 12: "tab:green"}
@@ -133,6 +163,9 @@ def main() -> int:
         if r["dem"]["workdir"]:
             td, md = read_massflow(Path(r["dem"]["workdir"]) / "massflow.txt")
             axes[0].plot(td, md, color=c, ls=ls, lw=1.5, label=f"DEM D0={r['ratio']}d seed {r['seed']}")
+        if "dem_held" in r:
+            tk, mk = read_massflow(Path(r["dem_held"]["workdir"]) / "massflow.txt")
+            axes[0].plot(tk, mk, color=c, ls=ls, lw=3, alpha=0.35, label=f"DEM held {TRELAX} s D0={r['ratio']}d")
         axes[0].plot(th, mh, color=c, ls=ls, lw=0.8, marker=".", ms=2, label=f"hybrid D0={r['ratio']}d")
         axes[1].errorbar(r["ratio"] + (0.1 if r["seed"] == SEEDS[1] else -0.1), 100 * r["rate_error"],
                          yerr=100 * r["hybrid"]["rate_err_kg_s"] / r["dem"]["rate_kg_s"], fmt="o", color=c)
