@@ -183,7 +183,40 @@ def main() -> int:
     png = REPO / "validation" / "hybrid_silo" / f"silo_hybrid_vs_dem{tag}.png"
     fig.savefig(png, dpi=130)
     print(f"wrote {png}")
+    if held_rows:
+        plot_deviations(held_rows, REPO / "validation" / "hybrid_silo" / f"curve_deviation{tag}.png")
     return 0
+
+
+def relative_deviation(ref_dir: Path, other_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """m_other(t) / m_ref(t) - 1 where the reference has discharged CURVE_FROM of its final mass."""
+    tr, mr = read_massflow(ref_dir / "massflow.txt")
+    to, mo = read_massflow(other_dir / "massflow.txt")
+    sel = (tr <= min(tr[-1], to[-1])) & (mr >= CURVE_FROM * mr[-1])
+    return tr[sel], np.interp(tr[sel], to, mo) / mr[sel] - 1.0
+
+
+def plot_deviations(held_rows: list, png: Path) -> None:
+    held_rows = sorted(held_rows, key=lambda r: (r["ratio"], r["seed"]))
+    fig, axes = plt.subplots(1, len(held_rows), figsize=(3.2 * len(held_rows), 3.2), sharey=True, squeeze=False)
+    for ax, r in zip(axes[0], held_rows):
+        dem, held, hyb = (Path(r[k]["workdir"]) for k in ("dem", "dem_held", "hybrid"))
+        for ref, other, style, label in ((dem, hyb, "tab:red", "hybrid / DEM"),
+                                         (dem, held, "0.5", f"DEM held {TRELAX} s / DEM"),
+                                         (held, hyb, "tab:blue", "hybrid / DEM held")):
+            t, dev = relative_deviation(ref, other)
+            ax.plot(t, 100 * dev, color=style, lw=1.2, label=label)
+        ax.axhspan(-5, 5, color="0.92")
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_title(f"D0 = {r['ratio']} d, seed {r['seed']}", fontsize=9)
+        ax.set_xlabel("time since opening [s]")
+    axes[0][0].set_ylabel("discharged mass: ratio - 1 [%]")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Curve deviations where the reference has discharged 10 % of its final mass; "
+                 "target band +-5 %", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png, dpi=130)
+    print(f"wrote {png}")
 
 
 if __name__ == "__main__":
