@@ -34,13 +34,16 @@ CURVE_FROM = 0.10  # of the DEM's final discharged mass
 TRELAX = 0.02  # the hybrid deck's trelax: its bed rests this long with the orifice closed after conversion
 
 
+def relative_deviation(ref_dir: Path, other_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """m_other(t) / m_ref(t) - 1 where the reference has discharged CURVE_FROM of its final mass."""
+    tr, mr = read_massflow(ref_dir / "massflow.txt")
+    to, mo = read_massflow(other_dir / "massflow.txt")
+    sel = (tr <= min(tr[-1], to[-1])) & (mr >= CURVE_FROM * mr[-1])
+    return tr[sel], np.interp(tr[sel], to, mo) / mr[sel] - 1.0
+
+
 def curve_error(dem_dir: Path, hyb_dir: Path) -> float:
-    td, md = read_massflow(dem_dir / "massflow.txt")
-    th, mh = read_massflow(hyb_dir / "massflow.txt")
-    t_end = min(td[-1], th[-1])
-    sel = (td <= t_end) & (md >= CURVE_FROM * md[-1])
-    mh_at = np.interp(td[sel], th, mh)
-    return float(np.max(np.abs(mh_at - md[sel]) / md[sel]))
+    return float(np.max(np.abs(relative_deviation(dem_dir, hyb_dir)[1])))
 
 
 def percent(x) -> str:
@@ -186,14 +189,6 @@ def main() -> int:
     if held_rows:
         plot_deviations(held_rows, REPO / "validation" / "hybrid_silo" / f"curve_deviation{tag}.png")
     return 0
-
-
-def relative_deviation(ref_dir: Path, other_dir: Path) -> tuple[np.ndarray, np.ndarray]:
-    """m_other(t) / m_ref(t) - 1 where the reference has discharged CURVE_FROM of its final mass."""
-    tr, mr = read_massflow(ref_dir / "massflow.txt")
-    to, mo = read_massflow(other_dir / "massflow.txt")
-    sel = (tr <= min(tr[-1], to[-1])) & (mr >= CURVE_FROM * mr[-1])
-    return tr[sel], np.interp(tr[sel], to, mo) / mr[sel] - 1.0
 
 
 def plot_deviations(held_rows: list, png: Path) -> None:
