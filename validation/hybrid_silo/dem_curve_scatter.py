@@ -30,12 +30,13 @@ def main() -> int:
     ap.add_argument("--np", type=int, default=2)
     ap.add_argument("--tdischarge", type=float, default=0.7)
     ap.add_argument("--ratios", type=int, nargs="+", default=[7, 9], metavar="D0_OVER_d")
+    ap.add_argument("--seeds", type=int, nargs="+", default=list(SEEDS))
     ap.add_argument("--tclosed", type=float, nargs="+", default=[0.01, 0.02], metavar="SECONDS")
     args = ap.parse_args()
     db = args.out / "dem_curve_scatter.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
     for ratio in args.ratios:
-        for seed in SEEDS:
+        for seed in args.seeds:
             key = f"D0_{ratio}d_seed{seed}"
             variables = {"D0": ratio * D, "dmean": D, "seed": seed, "tdischarge": args.tdischarge}
             dem_dir = args.out / f"{key}_dem"
