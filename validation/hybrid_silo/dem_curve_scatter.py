@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from liggghts_hybrid.silo import discharge_rate  # noqa: E402
 from liggghts_hybrid.silo_jobs import read_massflow, run_silo  # noqa: E402
-from run_validation import D, SEEDS, curve_error  # noqa: E402
+from run_validation import D, SEEDS, TRELAX, curve_error  # noqa: E402
 
 
 def main() -> int:
@@ -31,7 +31,7 @@ def main() -> int:
     ap.add_argument("--tdischarge", type=float, default=0.7)
     ap.add_argument("--ratios", type=int, nargs="+", default=[7, 9], metavar="D0_OVER_d")
     ap.add_argument("--seeds", type=int, nargs="+", default=list(SEEDS))
-    ap.add_argument("--tclosed", type=float, nargs="+", default=[0.01, 0.02], metavar="SECONDS")
+    ap.add_argument("--tclosed", type=float, nargs="+", default=[0.01, TRELAX], metavar="SECONDS")
     args = ap.parse_args()
     db = args.out / "dem_curve_scatter.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
@@ -50,7 +50,7 @@ def main() -> int:
                 if name in rows:
                     continue
                 # the held arm of run_validation.py --held-control is the same run: reuse it
-                run_dir = args.out / f"{key}_dem_held" if hold == 0.02 else args.out / f"{key}_dem_tclosed{hold:g}"
+                run_dir = args.out / (f"{key}_dem_held" if hold == TRELAX else f"{key}_dem_tclosed{hold:g}")
                 if not (run_dir / "massflow.txt").exists():
                     print(f"running DEM {key} held closed {hold:g} s ...", flush=True)
                     run_silo(key, run_dir, exe="liggghts", np_=args.np, variables={**variables, "tclosed": hold})
