@@ -76,6 +76,11 @@ void DruckerPragerParams::validate() const {
     throw ParameterError("friction_angle", friction_angle_deg, "(0, 90) deg when cohesion > 0");
 }
 
+double friction_angle_for_plane_shear_deg(double mu) {
+  if (!(mu >= 0.0 && mu < std::sqrt(3.0))) throw ParameterError("plane-shear friction coefficient", mu, "[0, sqrt(3))");
+  return std::asin(3.0 * mu / (2.0 * std::sqrt(3.0) + mu)) * 180.0 / kPi;
+}
+
 DruckerPrager::DruckerPrager(const DruckerPragerParams &p) : p_(p) {
   p_.validate();
   mu_ = p.youngs / (2.0 * (1.0 + p.poisson));

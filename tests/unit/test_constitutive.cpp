@@ -135,6 +135,33 @@ TEST(DruckerPrager, ShearBeyondTheConeIsProjectedOntoIt) {
   }
 }
 
+// The calibration from a DEM shear test rests on this: a point sheared steadily in plane strain (v_x
+// growing with y) at constant volume settles at sigma_xy / -sigma_yy = mu for the friction angle
+// friction_angle_for_plane_shear_deg(mu). The elastic shear strain tilts the deviator off the stretching
+// and lowers the ratio in proportion (by 0.3 % at mu = 0.7 with a compaction of 0.3 %); at the 0.01 %
+// compaction used here it is about 1e-4, inside the 1e-3 tolerance. tan(phi) or the triaxial sin(phi)
+// would miss by 10-40 %.
+TEST(DruckerPrager, SteadyPlaneShearStressRatio) {
+  for (const double mu : {0.2, 0.38, 0.5, 0.7}) {
+    const double phi = mpm::friction_angle_for_plane_shear_deg(mu);
+    mpm::DruckerPrager law(test_fixtures::granular(1e6, 1500, phi));
+    Mat3 F = Mat3::Identity() * std::pow(0.9999, 1.0 / 3.0);  // 0.01 % compaction: p about 80 Pa
+    Mat3 grad_v = Mat3::Zero();
+    grad_v(0, 1) = 1.0;
+    const double dgamma = 2e-4;
+    double q = 0, vc = 0;
+    for (int n = 0; n < 10000; ++n) {  // shear strain 2: many times the yield strain
+      F = (Mat3::Identity() + dgamma * grad_v) * F;
+      law.project(F, q, vc);
+    }
+    const Mat3 sigma = law.cauchy(F);
+    EXPECT_NEAR(sigma(0, 1) / -sigma(1, 1), mu, 1e-3 * mu) << "mu " << mu << ", phi " << phi << " deg";
+    EXPECT_GT(q, 1.0);  // it flowed
+  }
+  EXPECT_THROW(mpm::friction_angle_for_plane_shear_deg(-0.1), mpm::ParameterError);
+  EXPECT_THROW(mpm::friction_angle_for_plane_shear_deg(std::sqrt(3.0)), mpm::ParameterError);
+}
+
 TEST(DruckerPrager, HardeningRaisesTheFrictionAngleWithPlasticShear) {
   auto p = sand();
   p.hardening = true;

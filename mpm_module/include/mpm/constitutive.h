@@ -28,6 +28,14 @@ struct DruckerPragerParams {
   void validate() const;
 };
 
+/// The friction angle [deg] of Klar et al.'s cone at which steady plane (simple) shear yields with
+/// shear stress over normal stress on the shear plane equal to mu: the macroscopic friction coefficient a
+/// DEM shear test measures. There the deviator lies in the shear plane with equal normal stresses, so
+/// |s| = sqrt(2) tau, p = sigma_n, and the cone |s| = 3 alpha p gives mu = 2 sqrt(3) sin(phi) /
+/// (3 - sin(phi)), that is sin(phi) = 3 mu / (2 sqrt(3) + mu). Throws ParameterError unless
+/// 0 <= mu < sqrt(3) (phi below 90 deg).
+double friction_angle_for_plane_shear_deg(double mu);
+
 /// Which branch of the return mapping applied.
 enum class ReturnCase { Elastic, Cone, Tip };
 
