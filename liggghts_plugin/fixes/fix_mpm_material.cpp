@@ -1,9 +1,13 @@
 #include "fixes/fix_mpm_material.h"
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include "comm.h"
 #include "deck_args.h"
+#include "mpm/constitutive.h"
 #include "mpm/errors.h"
 
 namespace liggghts_hybrid {
@@ -21,8 +25,22 @@ FixMpmMaterial::FixMpmMaterial(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg) : F
       have_youngs = true;
     } else if (kw == "poisson") {
       params_.poisson = a.real(kw, -1, 0.5, true, true);
-    } else if (kw == "friction") {
-      params_.friction_angle_deg = a.real(kw, 0, 90, false, true);
+    } else if (kw == "friction" || kw == "shear_friction") {
+      if (have_friction) a.fail("keyword '" + kw + "': the friction is given twice ('friction' or 'shear_friction', once)");
+      if (kw == "friction") {
+        params_.friction_angle_deg = a.real(kw, 0, 90, false, true);
+      } else {
+        // the friction coefficient a plane-shear test of the grains measures (validation/simple_shear/shear_friction.py)
+        const double mu = a.real(kw, 0, std::sqrt(3.0), false, true);
+        params_.friction_angle_deg = mpm::friction_angle_for_plane_shear_deg(mu);
+        if (comm->me == 0) {
+          char line[200];
+          std::snprintf(line, sizeof line, "fix %s mpm/material: shear_friction %g is a friction angle of %.4f deg\n", id,
+                        mu, params_.friction_angle_deg);
+          if (screen) std::fputs(line, screen);
+          if (logfile) std::fputs(line, logfile);
+        }
+      }
       have_friction = true;
     } else if (kw == "cohesion") {
       params_.cohesion = a.real(kw, 0, 1e30);
@@ -48,7 +66,8 @@ FixMpmMaterial::FixMpmMaterial(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg) : F
   }
   if (!have_density) a.fail("keyword 'density' is required (continuum bulk density, kg/m^3)");
   if (!have_youngs) a.fail("keyword 'youngs' is required (Young's modulus, Pa)");
-  if (!have_friction && !params_.hardening) a.fail("keyword 'friction' is required (friction angle, deg)");
+  if (!have_friction && !params_.hardening)
+    a.fail("keyword 'friction' (friction angle, deg) or 'shear_friction' (plane-shear friction coefficient) is required");
   try {
     params_.validate();
   } catch (const mpm::ParameterError &e) {

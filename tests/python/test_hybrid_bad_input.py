@@ -27,6 +27,10 @@ CASES = {
     "friction_out_of_range": ("friction 30", "friction 95",
                               ["fix sand mpm/material", "keyword 'friction' value '95' is outside"]),
     "poisson_out_of_range": ("poisson 0.3", "poisson 0.5", ["fix sand mpm/material", "keyword 'poisson' value '0.5'"]),
+    "shear_friction_out_of_range": ("friction 30", "shear_friction 1.8",
+                                    ["fix sand mpm/material", "keyword 'shear_friction' value '1.8' is outside"]),
+    "friction_given_twice": ("friction 30", "friction 30 shear_friction 0.4",
+                             ["fix sand mpm/material", "keyword 'shear_friction': the friction is given twice"]),
     "density_missing": ("density 1500 ", "", ["fix sand mpm/material", "keyword 'density' is required"]),
     "material_unknown_keyword": ("friction 30", "friction 30 stiffness 3",
                                  ["fix sand mpm/material", "unknown keyword 'stiffness'"]),
@@ -143,3 +147,17 @@ def test_deck_configuration(workdir, case):
     assert code != 0
     for fragment in expected:
         assert fragment in out, (fragment, out[-2000:])
+
+
+def test_shear_friction_sets_the_cone_from_a_plane_shear_coefficient(workdir):
+    """The coefficient a DEM shear test gives becomes the cone's angle by sin(phi) = 3 mu / (2 sqrt(3) + mu)
+    (mu 0.5: 22.2344 deg, the angle DruckerPrager.SteadyPlaneShearStressRatio shears at 0.5), and the deck runs."""
+    assert "friction 30" in ZONES
+    (workdir / "hybrid_column_hybrid.in").write_text(ZONES.replace("friction 30", "shear_friction 0.5", 1))
+    (workdir / "floor.stl").write_text((DECKS / "floor.stl").read_text())
+    (workdir / "in.deck").write_text(DECK)
+    res = run(HYBRID, ["-in", "in.deck", "-var", "decks", str(workdir), "-var", "nsettle", "1", "-var", "nhold", "2000",
+                       "-log", "none"], 2, workdir, timeout=300)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-2000:]
+    assert out.count("fix sand mpm/material: shear_friction 0.5 is a friction angle of 22.2344 deg") == 1, out[-2000:]
