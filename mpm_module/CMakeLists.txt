@@ -8,6 +8,7 @@ add_library(mpm_module STATIC
   src/grid.cpp
   src/migration.cpp
   src/oracle.cpp
+  src/packing.cpp
   src/particles.cpp
   src/seeding.cpp
   src/solver.cpp

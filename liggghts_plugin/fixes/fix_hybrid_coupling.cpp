@@ -37,6 +37,7 @@
 #include "deck_args.h"
 #include "fixes/fix_mpm_material.h"
 #include "mpm/errors.h"
+#include "mpm/packing.h"
 
 using namespace LAMMPS_NS;
 using namespace LAMMPS_NS::FixConst;
@@ -1032,43 +1033,15 @@ struct EnrichmentPool {
 };
 
 // Grains (local, ghost and newly created) hashed by position, for the overlap test of new grains.
-class GrainHash {
- public:
-  explicit GrainHash(double cell) : cell_(cell) {}
-  void add(const double *x, double r) { map_[key(x)].push_back({x[0], x[1], x[2], r}); }
-  /// True when a sphere of radius r at x overlaps no hashed grain by more than `allowed`.
-  bool clear_of(const double *x, double r, double allowed) const {
-    const CellKey c = key(x);
-    for (long i = c.i - 1; i <= c.i + 1; ++i)
-      for (long j = c.j - 1; j <= c.j + 1; ++j)
-        for (long k = c.k - 1; k <= c.k + 1; ++k) {
-          auto it = map_.find(CellKey{i, j, k});
-          if (it == map_.end()) continue;
-          for (const auto &g : it->second) {
-            const double dx = g[0] - x[0], dy = g[1] - x[1], dz = g[2] - x[2];
-            const double reach = g[3] + r - allowed;
-            if (dx * dx + dy * dy + dz * dz < reach * reach) return false;
-          }
-        }
-    return true;
-  }
-
- private:
-  CellKey key(const double *x) const {
-    return CellKey{static_cast<long>(std::floor(x[0] / cell_)), static_cast<long>(std::floor(x[1] / cell_)),
-                   static_cast<long>(std::floor(x[2] / cell_))};
-  }
-  double cell_;
-  std::unordered_map<CellKey, std::vector<std::array<double, 4>>, CellHash> map_;
-};
 }  // namespace
 
 // Re-partitions the material by the current cell labels, conserving mass and momentum per cell:
 // - homogenization: grains in continuum cells hand all their mass, grains of full weight in hybrid cells
 //   (1 - w) of it, to the material points of their cell (new ppc^3 points when the cell has none);
 // - enrichment: the points of a discrete cell restore its hybrid grains to full weight, then become new
-//   grains (dart throwing, radii from the deck's particle distribution, overlap <= `overlap` d), with the
-//   points' mean velocity. What is less than the next grain's mass stays on one point of the cell.
+//   grains (darts relaxed into holes, radii from the deck's particle distribution, overlap <= `overlap` d),
+//   with the points' mean velocity. What is less than the next grain's mass, or finds no room, stays on as
+//   few of the cell's points as hold it without growing.
 void FixHybridCoupling::convert_by_labels() {
   for (Pin &p : pins_) domain->regions[p.region]->prematch();
   label_cache_.clear();
@@ -1174,10 +1147,10 @@ void FixHybridCoupling::convert_by_labels() {
   const int nall = atom->nlocal + atom->nghost;
   for (int i = 0; i < nall; ++i)
     if (atom->type[i] != point_type_) rmax = std::max(rmax, atom->radius[i]);
-  GrainHash hash(2.0 * std::max(rmax, 1e-300));
+  mpm::SpherePacker packer(2.0 * std::max(rmax, 1e-300));
   if (!templates_.empty())
     for (int i = 0; i < nall; ++i)
-      if (atom->type[i] != point_type_ && (i >= nlocal0 || !remove[i])) hash.add(atom->x[i], atom->radius[i]);
+      if (atom->type[i] != point_type_ && (i >= nlocal0 || !remove[i])) packer.add(atom->x[i], atom->radius[i]);
   // New grains stay 2 rmax inside faces shared with another rank (or with a periodic image), so that
   // grains made at the same time on both sides cannot overlap.
   double lo[3], hi[3];
@@ -1199,10 +1172,14 @@ void FixHybridCoupling::convert_by_labels() {
     const CellBin &b = kv.second;
     if (b.mass <= 0.0) continue;
     auto existing = points_in_cell.find(c);
-    if (existing != points_in_cell.end() && !existing->second.empty()) {
-      // Into the cell's points, in proportion to their mass; density (mass / volume) is kept.
-      double total = 0.0;
+    double total = 0.0;
+    if (existing != points_in_cell.end())
       for (int i : existing->second) total += atom->rmass[i];
+    // Into the cell's points, in proportion to their mass (density, mass / volume, is kept), when they are
+    // a full set, at least half the incoming mass (a hybrid cell's points carry as much as its twins).
+    // Remnants left by an enrichment are not: the grains' mass on them would make a few points many times
+    // as heavy as the rest of the continuum's, so the grains get new points of their own beside them.
+    if (total >= 0.5 * b.mass) {
       for (int i : existing->second) {
         const double m = atom->rmass[i], dm = b.mass * m / total;
         for (int d = 0; d < 3; ++d) atom->v[i][d] = (m * atom->v[i][d] + b.momentum[d] * m / total) / (m + dm);
@@ -1262,19 +1239,21 @@ void FixHybridCoupling::convert_by_labels() {
       deck_error_one(lmp, who(), "material points entered a discrete cell, and no keyword 'distribution' says "
                                  "which grains to make of them");
   }
-  // Dart throwing inside cell c for a grain of template tp; the grain is added to the overlap hash.
+  // A grain of template tp with its centre in cell c (and inside lo/hi): darts, then the least overlapping
+  // darts relaxed into the holes next to them (mpm/packing.h); the grain joins the packer.
+  mpm::PackingParams packing;
+  packing.attempts = attempts_;
+  packing.relaxed_starts = std::min(attempts_, 30);
+  auto uniform = [&] { return random_->uniform(); };
+  auto admissible = [&](const double *x, double r) { return clear_of_walls(x, r); };
   auto place_grain = [&](const CellKey &c, const Template &tp, double *x) {
-    for (int attempt = 0; attempt < attempts_; ++attempt) {
-      const long ci[3] = {c.i, c.j, c.k};
-      for (int d = 0; d < 3; ++d) x[d] = origin[d] + (ci[d] + random_->uniform()) * h;
-      bool ok = true;
-      for (int d = 0; d < 3 && ok; ++d) ok = x[d] >= lo[d] && x[d] < hi[d];
-      if (ok && clear_of_walls(x, tp.radius) && hash.clear_of(x, tp.radius, 2.0 * overlap_ * tp.radius)) {
-        hash.add(x, tp.radius);
-        return true;
-      }
+    const long ci[3] = {c.i, c.j, c.k};
+    double blo[3], bhi[3];
+    for (int d = 0; d < 3; ++d) {
+      blo[d] = std::max(origin[d] + ci[d] * h, lo[d]);
+      bhi[d] = std::min(origin[d] + (ci[d] + 1) * h, hi[d]);
     }
-    return false;
+    return packer.place(tp.radius, blo, bhi, 2.0 * overlap_ * tp.radius, packing, uniform, admissible, x);
   };
   auto grain_mass = [](const Template &tp) { return tp.density * 4.0 / 3.0 * M_PI * tp.radius * tp.radius * tp.radius; };
 
@@ -1341,12 +1320,18 @@ void FixHybridCoupling::convert_by_labels() {
         M -= mg;
         ++grains_created;
       }
-      // The rest stays on the first point; the others go.
-      const int keeper = M > 0.0 ? pool.points.front() : -1;
-      for (int i : pool.points) {
-        if (i == keeper) {
-          state_[i][kVol0] *= M / atom->rmass[i];
-          atom->rmass[i] = M;
+      // The rest stays on as few of the points as hold it at no more than their own mass (one point
+      // carrying a rest larger than itself would be many times a point's mass), each keeping the same
+      // fraction of its mass at unchanged density, with the rest's mean velocity; the others go.
+      std::size_t kept = 0;
+      double held_mass = 0.0;
+      while (M > 0.0 && kept < pool.points.size() && held_mass < M) held_mass += atom->rmass[pool.points[kept++]];
+      const double keep = kept > 0 ? M / held_mass : 0.0;
+      for (std::size_t k = 0; k < pool.points.size(); ++k) {
+        const int i = pool.points[k];
+        if (k < kept) {
+          state_[i][kVol0] *= keep;
+          atom->rmass[i] *= keep;
           for (int d = 0; d < 3; ++d) atom->v[i][d] = P[d] / M;
         } else {
           remove[i] = 1;
