@@ -13,8 +13,10 @@ quasi-2D law, (L - L0)/L0 = 1.2 a (a < 1.8), 1.9 a^(2/3) (a > 2.8), +-20 % (vali
 spheres without rolling resistance run out beyond it).
 Writes results/validation/column_collapse/collapse.json, a copy in validation/column_collapse/, and
 validation/column_collapse/collapse.png. --rollfriction X gives grains and walls rolling resistance in
-both arms, --cell H the hybrid's grid spacing, --arms and --ratios choose the runs; the outputs then get
-the suffixes _rfX and _hHmm.
+both arms, --cell H the hybrid's grid spacing, --shear-friction MU the continuum's friction as the
+grains' plane-shear coefficient (validation/simple_shear/shear_friction.py) instead of 22 deg, --arms and
+--ratios choose the runs (arm mpm: the continuum alone, the whole column pinned continuum); the outputs
+then get the suffixes _rfX, _hHmm and _muMU.
 """
 from __future__ import annotations
 
@@ -42,6 +44,7 @@ W = 12 * D
 RATIOS = (0.5, 1, 2, 4)
 SEED = 32452843
 FRONT_MASS = 0.995
+BULK_SHARES = (0.8, 0.9, 0.95, 0.99)
 BIN = 4 * D  # profile bins one grid cell wide: material points sit h / 2 apart, finer bins alias them
 
 
@@ -71,22 +74,25 @@ def measure(workdir: Path, summary: dict) -> dict:
     order = np.argsort(x)
     cum = np.cumsum(m[order]) / m.sum()
     front = float(x[order][np.searchsorted(cum, FRONT_MASS)])
+    # where the bulk went, apart from the thin front: (x_p - L0) / L0 behind which a share p of the mass lies
+    bulk = {f"{p:g}": float((x[order][np.searchsorted(cum, p)] - L0) / L0) for p in BULK_SHARES}
     edges = np.arange(0.0, front + 2 * BIN, BIN)
     mass_bin, _ = np.histogram(x, bins=edges, weights=m)
     height = mass_bin / (summary["rho_bulk"] * W * BIN)
     return {"front_m": front, "runout": (front - L0) / L0, "profile_x": (0.5 * (edges[1:] + edges[:-1])).tolist(),
             "profile_h": height.tolist(), "a": summary["a"], "H0": summary["H0"], "natoms": summary["natoms"],
-            "rho_bulk": summary["rho_bulk"], "t_collapse": summary["t_collapse"]}
+            "rho_bulk": summary["rho_bulk"], "t_collapse": summary["t_collapse"], "runout_of_mass_share": bulk}
 
 
-def run_one(out: Path, ratio: float, hybrid: bool, rollfriction: float, cell: float) -> tuple[str, dict]:
-    key = f"a{ratio:g}_{'hybrid' if hybrid else 'dem'}"
+def run_one(out: Path, ratio: float, arm: str, rollfriction: float, cell: float, shear_friction: float) -> tuple[str, dict]:
+    key = f"a{ratio:g}_{arm}"
     workdir = out / key
+    hybrid = arm != "dem"
     exe = "liggghts-hybrid" if hybrid else "liggghts"
     variables = {"a": ratio, "outdir": workdir, "seed": SEED, "hybrid": int(hybrid), "rollfriction": rollfriction,
-                 "cell": cell}
+                 "cell": cell, "mpmonly": int(arm == "mpm"), "mucont": shear_friction}
     run = run_deck(exe, DECK, workdir, np=1, variables=variables, summary_tag="COLLAPSE_SUMMARY").check()
-    row = {"ratio": ratio, "hybrid": hybrid, "wall_s": run.wall_s, **measure(workdir, run.summary)}
+    row = {"ratio": ratio, "hybrid": hybrid, "arm": arm, "wall_s": run.wall_s, **measure(workdir, run.summary)}
     if hybrid:
         cont = [l for l in run.log.splitlines() if l.startswith("COLLAPSE_HYBRID")]
         row["zones_at_release"] = cont[-1] if cont else ""
@@ -104,21 +110,25 @@ def main() -> int:
                     help="rolling friction (epsd2) of grains and walls, both arms; outputs get the suffix _rfX")
     ap.add_argument("--ratios", type=float, nargs="+", default=list(RATIOS))
     ap.add_argument("--cell", type=float, default=0.012, help="hybrid grid spacing [m] (W = 36 mm must be a multiple)")
-    ap.add_argument("--arms", nargs="+", choices=["dem", "hybrid"], default=["dem", "hybrid"])
+    ap.add_argument("--shear-friction", type=float, default=0.0,
+                    help="the continuum's friction as a plane-shear coefficient (fix mpm/material shear_friction); 0 = 22 deg")
+    ap.add_argument("--arms", nargs="+", choices=["dem", "hybrid", "mpm"], default=["dem", "hybrid"])
     args = ap.parse_args()
     suffix = f"_rf{args.rollfriction:g}" if args.rollfriction > 0 else ""
     if args.cell != 0.012:
         suffix += f"_h{1000 * args.cell:g}mm"
+    if args.shear_friction > 0:
+        suffix += f"_mu{args.shear_friction:g}"
     if args.out is None:
         args.out = REPO / "results" / "validation" / f"column_collapse{suffix}"
     args.out.mkdir(parents=True, exist_ok=True)
     db = args.out / "collapse.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
-    arms = [h for h in (False, True) if ("hybrid" if h else "dem") in args.arms]
-    todo = [(r, h) for r in sorted(args.ratios, reverse=True) for h in arms
-            if f"a{r:g}_{'hybrid' if h else 'dem'}" not in rows]
+    todo = [(r, arm) for r in sorted(args.ratios, reverse=True) for arm in ("dem", "hybrid", "mpm")
+            if arm in args.arms and f"a{r:g}_{arm}" not in rows]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        for key, row in pool.map(lambda rh: run_one(args.out, *rh, args.rollfriction, args.cell), todo):
+        for key, row in pool.map(lambda ra: run_one(args.out, *ra, args.rollfriction, args.cell, args.shear_friction),
+                                 todo):
             rows[key] = row
             db.write_text(json.dumps(rows, indent=2) + "\n")
     for key, row in rows.items():  # measured again from the stored configurations (cheap)
@@ -131,30 +141,40 @@ def main() -> int:
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
     aa = np.linspace(0.3, 4.5, 100)
     ax1.fill_between(aa, 0.8 * lube(aa), 1.2 * lube(aa), color="0.85", label="Lube et al. 2005 +-20 %")
-    for hybrid, style in ((False, "ko"), (True, "rs")):
-        sel = sorted((r for r in rows.values() if r["hybrid"] == hybrid), key=lambda r: r["a"])
-        ax1.plot([r["a"] for r in sel], [r["runout"] for r in sel], style, label="hybrid" if hybrid else "DEM")
+    def arm_of(row: dict) -> str:
+        return row.get("arm", "hybrid" if row["hybrid"] else "dem")
+
+    names = {"dem": "DEM", "hybrid": "hybrid", "mpm": "continuum alone"}
+    for arm, style in (("dem", "ko"), ("hybrid", "rs"), ("mpm", "b^")):
+        sel = sorted((r for r in rows.values() if arm_of(r) == arm), key=lambda r: r["a"])
+        if sel:
+            ax1.plot([r["a"] for r in sel], [r["runout"] for r in sel], style, label=names[arm])
     ax1.set_xlabel("a = H0 / L0")
     ax1.set_ylabel("(L - L0) / L0")
     ax1.legend()
     for i, ratio in enumerate(RATIOS):
-        for hybrid, ls in ((False, "-"), (True, "--")):
-            r = rows.get(f"a{ratio:g}_{'hybrid' if hybrid else 'dem'}")
+        for arm, ls in (("dem", "-"), ("hybrid", "--"), ("mpm", ":")):
+            r = rows.get(f"a{ratio:g}_{arm}")
             if r:
                 ax2.plot(np.array(r["profile_x"]) / L0, np.array(r["profile_h"]) / L0, ls, color=f"C{i}",
-                         label=f"a {ratio:g} {'hybrid' if hybrid else 'DEM'}")
+                         label=f"a {ratio:g} {names[arm]}")
     ax2.set_xlabel("x / L0")
     ax2.set_ylabel("deposit height / L0 (mass per 4 d bin over rho_b W 4 d)")
     ax2.legend(fontsize=7)
     fig.suptitle("Quasi-2D column collapse, L0 = 20 d, periodic thickness 12 d"
-                 + (f", rolling friction {args.rollfriction:g}" if suffix else ""))
+                 + (f", rolling friction {args.rollfriction:g}" if args.rollfriction > 0 else "")
+                 + f", cells {args.cell / D:g} d"
+                 + (f", continuum shear_friction {args.shear_friction:g}" if args.shear_friction > 0 else ", continuum 22 deg"))
     fig.tight_layout()
     fig.savefig(here / f"collapse{suffix}.png", dpi=120)
     for ratio in RATIOS:
-        d, h = rows.get(f"a{ratio:g}_dem"), rows.get(f"a{ratio:g}_hybrid")
-        if d and h:
-            print(f"a {ratio:g}: DEM {d['runout']:.3f}, hybrid {h['runout']:.3f} "
-                  f"({100 * (h['runout'] / d['runout'] - 1):+.1f} %), Lube {float(lube(np.array(d['a']))):.2f}")
+        d = rows.get(f"a{ratio:g}_dem")
+        if not d:
+            continue
+        others = [(names[arm], rows[f"a{ratio:g}_{arm}"]) for arm in ("hybrid", "mpm") if f"a{ratio:g}_{arm}" in rows]
+        print(f"a {ratio:g} ({d['a']:.2f}): DEM {d['runout']:.3f}, "
+              + ", ".join(f"{name} {r['runout']:.3f} ({100 * (r['runout'] / d['runout'] - 1):+.1f} %)" for name, r in others)
+              + f", Lube {float(lube(np.array(d['a']))):.2f}")
     return 0
 
 
