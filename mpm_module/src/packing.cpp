@@ -31,50 +31,47 @@ void SpherePacker::add(const double x[3], double r) {
   rmax_ = std::max(rmax_, r);
 }
 
-double SpherePacker::max_overlap(const double x[3], double r) const {
+template <class F>
+void SpherePacker::for_each_near(const double x[3], double r, F f) const {
   const Key c = key(x);
   const long span = static_cast<long>(std::ceil((r + rmax_) / bin_));
-  double worst = 0.0;
   for (long i = c.i - span; i <= c.i + span; ++i)
     for (long j = c.j - span; j <= c.j + span; ++j)
       for (long k = c.k - span; k <= c.k + span; ++k) {
         auto it = map_.find(Key{i, j, k});
         if (it == map_.end()) continue;
-        for (const auto &g : it->second) {
-          const double dx = g[0] - x[0], dy = g[1] - x[1], dz = g[2] - x[2];
-          const double reach = g[3] + r;
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 < reach * reach) worst = std::max(worst, reach - std::sqrt(d2));
-        }
+        for (const auto &g : it->second) f(g);
       }
+}
+
+double SpherePacker::max_overlap(const double x[3], double r) const {
+  double worst = 0.0;
+  for_each_near(x, r, [&](const std::array<double, 4> &g) {
+    const double dx = g[0] - x[0], dy = g[1] - x[1], dz = g[2] - x[2];
+    const double reach = g[3] + r;
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    if (d2 < reach * reach) worst = std::max(worst, reach - std::sqrt(d2));
+  });
   return worst;
 }
 
 bool SpherePacker::relax(double x[3], double r, const double lo[3], const double hi[3], double allowed,
                          int iterations) const {
   for (int it = 0; it < iterations; ++it) {
-    const Key c = key(x);
-    const long span = static_cast<long>(std::ceil((r + rmax_) / bin_));
     double push[3] = {0, 0, 0}, worst = 0.0;
-    for (long i = c.i - span; i <= c.i + span; ++i)
-      for (long j = c.j - span; j <= c.j + span; ++j)
-        for (long k = c.k - span; k <= c.k + span; ++k) {
-          auto f = map_.find(Key{i, j, k});
-          if (f == map_.end()) continue;
-          for (const auto &g : f->second) {
-            const double d[3] = {x[0] - g[0], x[1] - g[1], x[2] - g[2]};
-            const double reach = g[3] + r;
-            const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if (d2 >= reach * reach) continue;
-            const double dist = std::sqrt(d2), overlap = reach - dist;
-            worst = std::max(worst, overlap);
-            if (dist < 1e-12 * reach) {
-              push[0] += overlap;  // concentric: any direction out
-              continue;
-            }
-            for (int e = 0; e < 3; ++e) push[e] += overlap * d[e] / dist;
-          }
-        }
+    for_each_near(x, r, [&](const std::array<double, 4> &g) {
+      const double d[3] = {x[0] - g[0], x[1] - g[1], x[2] - g[2]};
+      const double reach = g[3] + r;
+      const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      if (d2 >= reach * reach) return;
+      const double dist = std::sqrt(d2), overlap = reach - dist;
+      worst = std::max(worst, overlap);
+      if (dist < 1e-12 * reach) {
+        push[0] += overlap;  // concentric: any direction out
+        return;
+      }
+      for (int e = 0; e < 3; ++e) push[e] += overlap * d[e] / dist;
+    });
     if (worst <= allowed) return true;
     for (int e = 0; e < 3; ++e) {
       // the centre stays in the box: half-open at hi
