@@ -225,6 +225,8 @@ void FixHybridCoupling::parse(int narg, char **arg) {
       overlap_ = a.real(kw, 0, 0.5);
     } else if (kw == "attempts") {
       attempts_ = a.integer(kw, 1, 100000);
+    } else if (kw == "placement") {
+      relaxed_placement_ = a.choice(kw, "relax|darts") == 0;
     } else if (kw == "seed") {
       seed_ = a.integer(kw, 10001, 2147483646);
       bool prime = true;
@@ -1039,9 +1041,9 @@ struct EnrichmentPool {
 // - homogenization: grains in continuum cells hand all their mass, grains of full weight in hybrid cells
 //   (1 - w) of it, to the material points of their cell (new ppc^3 points when the cell has none);
 // - enrichment: the points of a discrete cell restore its hybrid grains to full weight, then become new
-//   grains (darts relaxed into holes, radii from the deck's particle distribution, overlap <= `overlap` d),
-//   with the points' mean velocity. What is less than the next grain's mass, or finds no room, stays on as
-//   few of the cell's points as hold it without growing.
+//   grains (darts, with `placement relax` relaxed into holes; radii from the deck's particle distribution,
+//   overlap <= `overlap` d), with the points' mean velocity. What is less than the next grain's mass, or
+//   finds no room, stays on as few of the cell's points as hold it without growing.
 void FixHybridCoupling::convert_by_labels() {
   for (Pin &p : pins_) domain->regions[p.region]->prematch();
   label_cache_.clear();
@@ -1243,7 +1245,7 @@ void FixHybridCoupling::convert_by_labels() {
   // darts relaxed into the holes next to them (mpm/packing.h); the grain joins the packer.
   mpm::PackingParams packing;
   packing.attempts = attempts_;
-  packing.relaxed_starts = std::min(attempts_, 30);
+  packing.relaxed_starts = relaxed_placement_ ? std::min(attempts_, 30) : 0;
   auto uniform = [&] { return random_->uniform(); };
   auto admissible = [&](const double *x, double r) { return clear_of_walls(x, r); };
   auto place_grain = [&](const CellKey &c, const Template &tp, double *x) {

@@ -154,6 +154,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::string distribution_id_;
   double overlap_ = 0.01;     // largest overlap of a new grain, as a fraction of its diameter
   int attempts_ = 30;         // dart throws per new grain
+  bool relaxed_placement_ = false;  // placement relax: darts that miss are relaxed into holes (mpm/packing.h)
   int seed_ = 0;
   std::vector<Template> templates_;
   std::unique_ptr<LAMMPS_NS::RanPark> random_;

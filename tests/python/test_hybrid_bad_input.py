@@ -46,6 +46,8 @@ CASES = {
     "distribution_of_other_style": ("pin band hybrid", "pin band hybrid every 100 distribution pts seed 15485867",
                                     ["fix hyb", "keyword 'distribution' value 'pts' is a fix of style",
                                      "not particledistribution/discrete"]),
+    "bad_placement": ("pin band hybrid", "pin band hybrid placement lattice",
+                      ["fix hyb", "keyword 'placement' value 'lattice' is not one of"]),
     "overlap_out_of_range": ("pin band hybrid", "pin band hybrid overlap 0.7",
                              ["fix hyb", "keyword 'overlap' value '0.7' is outside"]),
     # np 2 splits the 0.161 m high box along z: 0.08 m per rank holds 2 nodes of cells of 0.04 m, under the ghost

@@ -2,8 +2,7 @@
 middle of a hybrid run with the zone oracle, stress training and conversions, and goes on; a second
 run reads the file, defines the same fixes and runs to the same step. Between them lie five
 conversions: the first enriches the bottom layer and holds its cells for stress training, the next
-three keep most of them held, the last releases most of them (measured: 32 cells held at most, 8 at the
-end). The continuation agrees only if the per-atom MPM state,
+three keep them held, the last releases them. The continuation agrees only if the per-atom MPM state,
 the conversion schedule, the dart throws' random stream, the contact-stress tally and the walls (a
 mesh floor) are all in place after the restart. On the same number of ranks LIGGGHTS restores the atoms
 in their order, so the two runs are identical (measured: every position and velocity equal after 2400
@@ -43,7 +42,7 @@ def test_a_run_from_a_restart_file_continues_the_hybrid_run(workdir):
     # and released again
     assert ref["discrete"] > 100 and ref["twins"] > 100 and ref["points"] > 100, ref
     held = [r["hst[29]"] for r in thermo_table(ref_out) if "hst[29]" in r and r["Step"] > 12900]  # LIGGGHTS drops "c_"
-    assert max(held) > 0 and held[-1] < max(held), held
+    assert max(held) > 0 and held[-1] == 0, held
     for key in ("discrete", "twins", "points", "held"):
         assert cont[key] == ref[key], (key, cont[key], ref[key])
     assert abs(cont["mass"] - ref["mass"]) <= 1e-12 * ref["mass"]

@@ -11,7 +11,8 @@ points become grains. The base reaction (grains on the floor + continuum on the 
   settle    the time after which base / weight stays within 5 % of 1
   grains    share of the weight carried by grain-floor contacts at the end
 for train_periods 0 (released at once) and 4 (held hybrid until trained, at most 4 periods).
-Writes results/validation/stress_training/dip.json, validation/stress_training/dip.json and dip.png.
+Writes results/validation/stress_training/dip.json, validation/stress_training/dip.json and dip.png
+(with --placement relax, the grains' darts relaxed into holes: ..._relax).
 """
 from __future__ import annotations
 
@@ -56,13 +57,14 @@ def measure(workdir: Path) -> dict:
             "t": t.tolist(), "base": base.tolist()}
 
 
-def run_one(out: Path, seed: int, train: int) -> tuple[str, dict]:
+def run_one(out: Path, seed: int, train: int, placement: str) -> tuple[str, dict]:
     key = f"train{train}_seed{seed}"
     workdir = out / key
     log = workdir / "log.liggghts"
     if not (log.exists() and re.search(r"^COLUMN_SUMMARY", log.read_text(), re.M)):  # else done before
         run_deck("liggghts-hybrid", DECKS / "hybrid_column.in", workdir, np=1,
-                 variables={"decks": DECKS, "mode": "train", "train": train, "seed": seed, "nhold": 14000},
+                 variables={"decks": DECKS, "mode": "train", "train": train, "seed": seed, "nhold": 14000,
+                            "placement": placement},
                  summary_tag="COLUMN_SUMMARY").check()
     row = {"seed": seed, "train_periods": train, **measure(workdir)}
     print(f"{key}: dip {row['dip']:.3f} at {row['t_dip_s']:.3f} s, overshoot {row['overshoot']:.3f}, "
@@ -74,14 +76,18 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=REPO / "results" / "validation" / "stress_training")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--placement", choices=["darts", "relax"], default="darts",
+                    help="fix hybrid/coupling placement of the enriched grains (default: the fix's); relax writes dip_relax.*")
     args = ap.parse_args()
+    suffix = "" if args.placement == "darts" else f"_{args.placement}"
+    args.out = args.out.with_name(args.out.name + suffix)
     args.out.mkdir(parents=True, exist_ok=True)
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = dict(pool.map(lambda st: run_one(args.out, *st), [(s, t) for s in SEEDS for t in TRAIN]))
+        rows = dict(pool.map(lambda st: run_one(args.out, *st, args.placement), [(s, t) for s in SEEDS for t in TRAIN]))
     (args.out / "dip.json").write_text(json.dumps(rows, indent=2) + "\n")
     here = Path(__file__).resolve().parent
     small = {k: {kk: vv for kk, vv in v.items() if kk not in ("t", "base")} for k, v in rows.items()}
-    (here / "dip.json").write_text(json.dumps(small, indent=2) + "\n")
+    (here / f"dip{suffix}.json").write_text(json.dumps(small, indent=2) + "\n")
     fig, ax = plt.subplots(figsize=(7, 4))
     for key, r in sorted(rows.items()):
         ax.plot(r["t"], r["base"], color="C0" if r["train_periods"] == 0 else "C3", lw=1,
@@ -92,7 +98,7 @@ def main() -> int:
     ax.set_title("Stress dip after enrichment (confined column, 1500 grains)")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(here / "dip.png", dpi=120)
+    fig.savefig(here / f"dip{suffix}.png", dpi=120)
     for train in TRAIN:
         sel = [r for r in rows.values() if r["train_periods"] == train]
         dips = np.array([r["dip"] for r in sel])
