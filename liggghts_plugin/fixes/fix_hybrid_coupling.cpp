@@ -1034,7 +1034,6 @@ struct EnrichmentPool {
   mpm::CellStressTally stress;  // for stress training: what the cell's grains and points carry
 };
 
-// Grains (local, ghost and newly created) hashed by position, for the overlap test of new grains.
 }  // namespace
 
 // Re-partitions the material by the current cell labels, conserving mass and momentum per cell:
@@ -1241,8 +1240,9 @@ void FixHybridCoupling::convert_by_labels() {
       deck_error_one(lmp, who(), "material points entered a discrete cell, and no keyword 'distribution' says "
                                  "which grains to make of them");
   }
-  // A grain of template tp with its centre in cell c (and inside lo/hi): darts, then the least overlapping
-  // darts relaxed into the holes next to them (mpm/packing.h); the grain joins the packer.
+  // A grain of template tp with its centre in cell c (and inside lo/hi): darts, and with `placement relax`
+  // the least overlapping darts relaxed into the holes next to them (mpm/packing.h); the packer holds
+  // local, ghost and new grains.
   mpm::PackingParams packing;
   packing.attempts = attempts_;
   packing.relaxed_starts = relaxed_placement_ ? std::min(attempts_, 30) : 0;
