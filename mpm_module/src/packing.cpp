@@ -32,7 +32,7 @@ void SpherePacker::add(const double x[3], double r) {
 }
 
 template <class F>
-void SpherePacker::for_each_near(const double x[3], double r, F f) const {
+bool SpherePacker::for_each_near(const double x[3], double r, F f) const {
   const Key c = key(x);
   const long span = static_cast<long>(std::ceil((r + rmax_) / bin_));
   for (long i = c.i - span; i <= c.i + span; ++i)
@@ -40,8 +40,19 @@ void SpherePacker::for_each_near(const double x[3], double r, F f) const {
       for (long k = c.k - span; k <= c.k + span; ++k) {
         auto it = map_.find(Key{i, j, k});
         if (it == map_.end()) continue;
-        for (const auto &g : it->second) f(g);
+        for (const auto &g : it->second)
+          if (f(g)) return true;
       }
+  return false;
+}
+
+bool SpherePacker::fits(const double x[3], double r, double allowed) const {
+  return !for_each_near(x, r, [&](const std::array<double, 4> &g) {
+    const double dx = g[0] - x[0], dy = g[1] - x[1], dz = g[2] - x[2];
+    const double reach = g[3] + r;
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    return d2 < reach * reach && reach - std::sqrt(d2) > allowed;
+  });
 }
 
 double SpherePacker::max_overlap(const double x[3], double r) const {
@@ -51,6 +62,7 @@ double SpherePacker::max_overlap(const double x[3], double r) const {
     const double reach = g[3] + r;
     const double d2 = dx * dx + dy * dy + dz * dz;
     if (d2 < reach * reach) worst = std::max(worst, reach - std::sqrt(d2));
+    return false;
   });
   return worst;
 }
@@ -63,14 +75,15 @@ bool SpherePacker::relax(double x[3], double r, const double lo[3], const double
       const double d[3] = {x[0] - g[0], x[1] - g[1], x[2] - g[2]};
       const double reach = g[3] + r;
       const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      if (d2 >= reach * reach) return;
+      if (d2 >= reach * reach) return false;
       const double dist = std::sqrt(d2), overlap = reach - dist;
       worst = std::max(worst, overlap);
       if (dist < 1e-12 * reach) {
         push[0] += overlap;  // concentric: any direction out
-        return;
+        return false;
       }
       for (int e = 0; e < 3; ++e) push[e] += overlap * d[e] / dist;
+      return false;
     });
     if (worst <= allowed) return true;
     for (int e = 0; e < 3; ++e) {
@@ -91,19 +104,20 @@ bool SpherePacker::place(double r, const double lo[3], const double hi[3], doubl
     double overlap;
     std::array<double, 3> x;
   };
+  // Darts alone (no relaxed starts) are tested with an early exit and not kept: the conversions' usual path.
+  const bool keep_missed = params.relaxed_starts > 0;
   std::vector<Dart> missed;
-  missed.reserve(params.attempts);
+  if (keep_missed) missed.reserve(params.attempts);
   for (int attempt = 0; attempt < params.attempts; ++attempt) {
     std::array<double, 3> p;
     for (int e = 0; e < 3; ++e) p[e] = lo[e] + uniform() * (hi[e] - lo[e]);
     if (admissible && !admissible(p.data(), r)) continue;
-    const double overlap = max_overlap(p.data(), r);
-    if (overlap <= allowed) {
+    if (fits(p.data(), r, allowed)) {
       for (int e = 0; e < 3; ++e) x[e] = p[e];
       add(x, r);
       return true;
     }
-    missed.push_back({overlap, p});
+    if (keep_missed) missed.push_back({max_overlap(p.data(), r), p});
   }
   std::sort(missed.begin(), missed.end(), [](const Dart &a, const Dart &b) { return a.overlap < b.overlap; });
   const int starts = std::min<int>(params.relaxed_starts, static_cast<int>(missed.size()));

@@ -50,9 +50,12 @@ class SpherePacker {
     std::size_t operator()(const Key &c) const;
   };
   Key key(const double *x) const;
-  /// Calls f(sphere) for every added sphere within reach of a sphere of radius r at x (bins only).
+  /// Calls f(sphere) for the added spheres within reach of a sphere of radius r at x (bins only) until f
+  /// returns true; returns whether one did.
   template <class F>
-  void for_each_near(const double x[3], double r, F f) const;
+  bool for_each_near(const double x[3], double r, F f) const;
+  /// Whether a sphere of radius r at x overlaps no added sphere by more than `allowed` (stops at the first).
+  bool fits(const double x[3], double r, double allowed) const;
   /// Moves x out of the spheres it overlaps (each by its overlap along the line of centres, the pushes
   /// summed), clamped to the box, until the overlap is within `allowed`; true when it got there.
   bool relax(double x[3], double r, const double lo[3], const double hi[3], double allowed, int iterations) const;
