@@ -153,9 +153,42 @@ double DruckerPrager::apex_trace(double q) const {
 namespace {
 
 inline double trace_of(const Vec3 &e) { return e.sum(); }
-inline double trace_of(const Mat3 &e) { return e.trace(); }
 inline Vec3 isotropic(const Vec3 &, double s) { return Vec3::Constant(s); }
-inline Mat3 isotropic(const Mat3 &, double s) { return s * Mat3::Identity(); }
+
+// A symmetric 3x3 matrix by its six entries. The series below multiply only polynomials of one
+// symmetric matrix, which commute, so each product is symmetric: 18 multiplies instead of 27.
+struct Sym3 {
+  double xx, yy, zz, xy, xz, yz;
+  static Sym3 identity(double s = 1.0) { return {s, s, s, 0.0, 0.0, 0.0}; }
+  double trace() const { return xx + yy + zz; }
+  double norm() const { return std::sqrt(xx * xx + yy * yy + zz * zz + 2.0 * (xy * xy + xz * xz + yz * yz)); }
+};
+inline Sym3 operator+(const Sym3 &a, const Sym3 &b) {
+  return {a.xx + b.xx, a.yy + b.yy, a.zz + b.zz, a.xy + b.xy, a.xz + b.xz, a.yz + b.yz};
+}
+inline Sym3 operator-(const Sym3 &a, const Sym3 &b) {
+  return {a.xx - b.xx, a.yy - b.yy, a.zz - b.zz, a.xy - b.xy, a.xz - b.xz, a.yz - b.yz};
+}
+inline Sym3 operator*(double s, const Sym3 &a) { return {s * a.xx, s * a.yy, s * a.zz, s * a.xy, s * a.xz, s * a.yz}; }
+/// Product of two commuting symmetric matrices.
+inline Sym3 commuting_product(const Sym3 &a, const Sym3 &b) {
+  return {a.xx * b.xx + a.xy * b.xy + a.xz * b.xz, a.xy * b.xy + a.yy * b.yy + a.yz * b.yz,
+          a.xz * b.xz + a.yz * b.yz + a.zz * b.zz, a.xx * b.xy + a.xy * b.yy + a.xz * b.yz,
+          a.xx * b.xz + a.xy * b.yz + a.xz * b.zz, a.xy * b.xz + a.yy * b.yz + a.yz * b.zz};
+}
+inline Sym3 inverse(const Sym3 &a) {
+  const double cxx = a.yy * a.zz - a.yz * a.yz, cxy = a.xz * a.yz - a.xy * a.zz, cxz = a.xy * a.yz - a.xz * a.yy;
+  const double inv_det = 1.0 / (a.xx * cxx + a.xy * cxy + a.xz * cxz);
+  return {inv_det * cxx,
+          inv_det * (a.xx * a.zz - a.xz * a.xz),
+          inv_det * (a.xx * a.yy - a.xy * a.xy),
+          inv_det * cxy,
+          inv_det * cxz,
+          inv_det * (a.xy * a.xz - a.xx * a.yz)};
+}
+inline double trace_of(const Sym3 &e) { return e.trace(); }
+inline Sym3 isotropic(const Sym3 &, double s) { return Sym3::identity(s); }
+
 
 // Klar et al.'s projection of a trial Hencky strain, given as principal values or as the symmetric
 // tensor itself (traces and Frobenius norms agree, and the return keeps the principal directions).
@@ -181,27 +214,28 @@ ReturnCase project_strain(const E &e, double tr_apex, double alpha, double lambd
   return ReturnCase::Cone;
 }
 
-// Number of series terms after which the next one, r^n / n (log) or r^n / n! (exp), is below 1e-17 r.
-int log_terms(double r) { return r > 0.0 ? std::min(24, std::max(1, int(std::ceil(std::log(1e-17) / std::log(r))))) : 1; }
-int exp_terms(double r) {
+// Hencky strain log(C)/2 of C = F F^T near I, as artanh(Y) with Y = (C - I)(C + I)^-1:
+// Y + Y^3/3 + Y^5/5 + ..., odd powers only, and |Y| is about half of |C - I|. Horner in Y^2, stopped
+// when the next term is below 1e-17 of the first.
+Sym3 hencky_strain_series(const Sym3 &C) {
+  const Sym3 X = C - Sym3::identity();
+  const Sym3 Y = commuting_product(X, inverse(C + Sym3::identity()));
+  const Sym3 Z = commuting_product(Y, Y);
+  const double z = Z.norm();
+  int n = 0;  // highest power of Z kept
+  for (double t = z; t > 1e-17 && n < 40; t *= z) ++n;
+  Sym3 S = Sym3::identity(1.0 / (2 * n + 1));
+  for (int k = n - 1; k >= 0; --k) S = Sym3::identity(1.0 / (2 * k + 1)) + commuting_product(Z, S);
+  return commuting_product(Y, S);
+}
+
+// exp(A) = I + A (I + A/2 (I + A/3 (...))) (Horner) of a small symmetric A, to 1e-17 of |A|.
+Sym3 exp_series(const Sym3 &A) {
+  const double r = A.norm();
   int n = 1;
   for (double t = r; t > 1e-17 * std::max(r, 1e-300) && n < 30; t *= r / (n + 1)) ++n;
-  return n;
-}
-
-// log(I + X) = X - X^2/2 + X^3/3 - ... (Horner), for |X| well below 1.
-Mat3 log_series(const Mat3 &X, double xn) {
-  const int n = log_terms(xn);
-  Mat3 S = Mat3::Identity() / n;
-  for (int k = n - 1; k >= 1; --k) S = Mat3::Identity() / k - X * S;
-  return X * S;
-}
-
-// exp(A) = I + A (I + A/2 (I + A/3 (...))) (Horner), for small |A|.
-Mat3 exp_series(const Mat3 &A) {
-  const int n = exp_terms(A.norm());
-  Mat3 S = Mat3::Identity();
-  for (int k = n; k >= 1; --k) S = Mat3::Identity() + (A * S) / k;
+  Sym3 S = Sym3::identity();
+  for (int k = n; k >= 1; --k) S = Sym3::identity() + (1.0 / k) * commuting_product(A, S);
   return S;
 }
 
@@ -212,21 +246,29 @@ ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) con
   // tensor is log(F F^T)/2 by its series and the return is done on it directly, with F_new =
   // exp(eps_new - eps_trial) F (the two commute). No SVD, log or exp of principal values.
   constexpr double kSeriesRadius = 0.05;
-  const Mat3 X = F * F.transpose() - Mat3::Identity();
-  const double xn = X.norm();  // Frobenius norm >= spectral radius, which the series needs below 1
-  if (xn > kSeriesRadius) return project_svd(F, q, vc, tau);
-  Mat3 e_trial = 0.5 * log_series(X, xn);
-  e_trial = 0.5 * (e_trial + e_trial.transpose());
+  const Sym3 C{F.row(0).squaredNorm(), F.row(1).squaredNorm(), F.row(2).squaredNorm(), F.row(0).dot(F.row(1)),
+               F.row(0).dot(F.row(2)),  F.row(1).dot(F.row(2))};
+  // Frobenius norm >= spectral radius, which the series needs below 1
+  if ((C - Sym3::identity()).norm() > kSeriesRadius) return project_svd(F, q, vc, tau);
+  const Sym3 e_trial = hencky_strain_series(C);
   const double shift = p_.volume_correction ? vc / 3.0 : 0.0;
-  const Mat3 e = e_trial + shift * Mat3::Identity();
-  Mat3 e_new;
+  const Sym3 e = e_trial + Sym3::identity(shift);
+  Sym3 e_new;
   double dq;
   const ReturnCase rc = project_strain(e, apex_trace(q), alpha(q), lambda_, mu_, e_new, dq);
   q += dq;
-  if (rc != ReturnCase::Elastic || shift != 0.0) F = exp_series(e_new - e_trial) * F;
+  if (rc != ReturnCase::Elastic || shift != 0.0) {
+    const Sym3 R = exp_series(e_new - e_trial);
+    Mat3 Rm;
+    Rm << R.xx, R.xy, R.xz, R.xy, R.yy, R.yz, R.xz, R.yz, R.zz;
+    F = Rm * F;
+  }
   // Tampubolon et al. 2017: v_c += log det F_trial - log det F_new.
   if (p_.volume_correction) vc += e_trial.trace() - e_new.trace();
-  if (tau) *tau = 2.0 * mu_ * e_new + (lambda_ * e_new.trace()) * Mat3::Identity();
+  if (tau) {
+    const Sym3 t = 2.0 * mu_ * e_new + Sym3::identity(lambda_ * e_new.trace());
+    *tau << t.xx, t.xy, t.xz, t.xy, t.yy, t.yz, t.xz, t.yz, t.zz;
+  }
   return rc;
 }
 

@@ -254,13 +254,13 @@ TEST(DruckerPrager, SeriesReturnMatchesTheSvdRoute) {
     mpm::DruckerPrager law(params);
     int count[3] = {0, 0, 0};
     for (int t = 0; t < 3000; ++t) {
-      const double size = std::pow(10.0, -4.0 + 1.7 * (u(rng) + 1) / 2);  // strains 1e-4 .. 5e-3
+      const double size = std::pow(10.0, -4.0 + 2.0 * (u(rng) + 1) / 2);  // strains 1e-4 .. 1e-2
       Mat3 E = Mat3::Zero();
       for (int i = 0; i < 9; ++i) E(i) = size * u(rng);
       // Thirds: mean tension (tip), strong compression (mostly elastic), weak compression (cone).
       const double squeeze = (t % 3 == 0 ? -1.0 : t % 3 == 1 ? 2.0 : 0.2) * size;
       const Mat3 F0 = random_rotation(rng) * (Mat3::Identity() + E - squeeze * Mat3::Identity());
-      ASSERT_LE((F0 * F0.transpose() - Mat3::Identity()).norm(), 0.05);
+      if ((F0 * F0.transpose() - Mat3::Identity()).norm() > 0.05) continue;  // the SVD route's range
       Mat3 Fa = F0, Fb = F0, ta, tb;
       double qa = 0.1, qb = 0.1, va = variant == 2 ? 0.3 * size : 0.0, vb = va;
       const auto ra = law.project(Fa, qa, va, &ta);
