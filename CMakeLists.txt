@@ -13,6 +13,21 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(LIGGGHTS_HYBRID_BUILD_TESTS "Build the test suite" ON)
+option(LIGGGHTS_HYBRID_NATIVE_ARCH "Compile for this machine's CPU: the MPM transfers use AVX where it has it" ON)
+
+# Every one of our translation units gets the same code-generation flags (the plugin and the tests
+# share inline Eigen code with mpm_module). With AVX the transfers keep a node's four-double groups in
+# one register: 1.6x the MPM throughput on this project's 2-core machine (doc/mpm_module.md).
+if(LIGGGHTS_HYBRID_NATIVE_ARCH)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native LIGGGHTS_HYBRID_HAVE_MARCH_NATIVE)
+  if(LIGGGHTS_HYBRID_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
+# No contraction of a * b + c into fused multiply-adds: with them, Eigen's closed-form eigenvectors of
+# nearly degenerate 3x3 matrices lose orthogonality (1.6e-9 instead of 1e-13, test Svd3.*).
+add_compile_options(-ffp-contract=off)
 
 find_package(MPI REQUIRED COMPONENTS C CXX)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

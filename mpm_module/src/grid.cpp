@@ -40,6 +40,7 @@ void SparseGrid::set_subdomain(const Decomposition &dec) {
 int32_t SparseGrid::activate(std::size_t b) {
   const int32_t id = static_cast<int32_t>(active_.size());
   if (blocks_.size() <= active_.size()) {
+    ++layout_version_;
     blocks_.emplace_back();
     std::memset(static_cast<void *>(blocks_.back().data()), 0, sizeof(blocks_.back()));
   }
@@ -61,6 +62,7 @@ void SparseGrid::clear() {
   active_.clear();
   active_ids_.clear();
   active_origin_.clear();
+  ++layout_version_;
 }
 
 std::size_t SparseGrid::allocated_bytes() const {

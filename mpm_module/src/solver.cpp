@@ -2,10 +2,12 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "mpm/errors.h"
 #include "mpm/kernels.h"
+#include "lanes.h"
 
 namespace mpm {
 
@@ -113,53 +115,68 @@ struct Axis {
 };
 }  // namespace
 
-// Scalar loops with per-point constants hoisted: this and g2p are most of the step's cost.
+// The stencil is a tensor product: each (a, b) row of nodes gets its x and y factors folded into
+// per-row lane vectors first, so a node costs four 4-lane multiply-adds.
 template <class K>
 void Solver::p2g(const ParticleViews &p) {
   const double h = params_.h, inv_h = 1.0 / h;
   const double *o = params_.origin;
   const bool apic = params_.transfer == TransferScheme::APIC;
   constexpr int W = K::width;
+  // Consecutive points often share a stencil (LIGGGHTS sorts its atoms spatially): its node addresses
+  // are kept until a point has another first node or the grid's blocks move.
+  GridNode *nodes[W * W * W];
+  std::array<int, 3> nodes_base{};
+  std::uint64_t nodes_version = grid_.layout_version() + 1;
   for (std::size_t n = 0; n < p.count; ++n) {
     const double *x = p.x[n];
     check_point_in_reach(x);
     const Axis<K> ax(x[0], o[0], h, inv_h), ay(x[1], o[1], h, inv_h), az(x[2], o[2], h, inv_h);
+    const std::array<int, 3> base{ax.base, ay.base, az.base};
+    if (base != nodes_base || nodes_version != grid_.layout_version()) {
+      grid_.touch_stencil<W>(base, nodes);
+      nodes_base = base;
+      nodes_version = grid_.layout_version();
+    }
     const double wp = p.w(n);
     const double m = wp * *p.mass[n];
     const double *v = p.v[n];
-    const double mv[3] = {m * v[0], m * v[1], m * v[2]};
     double Q[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // m C (row-major)
     if (apic) {
       const double *C = p.C[n];
       for (int e = 0; e < 9; ++e) Q[e] = m * C[e];
     }
-    // Internal force f_i = -sum_p w V0 tau grad N_i (Kirchhoff stress on the reference volume).
-    double S[9];
+    // Internal force f_i = -sum_p w V0 tau grad N_i (Kirchhoff stress on the reference volume), in
+    // lanes: column d of -V0 tau, padded with a zero.
     const double *tau = p.tau[n];
     const double vol = wp * *p.volume0[n];
-    for (int e = 0; e < 9; ++e) S[e] = vol * tau[e];
+    Lane4 S[3];
+    for (int d = 0; d < 3; ++d) S[d] = Lane4{-vol * tau[d], -vol * tau[3 + d], -vol * tau[6 + d], 0.0};
+    // Per z node: its weight, its weight times its z offset, and its weight's derivative.
+    double wz[W], wzdz[W], dwz[W];
+    for (int c = 0; c < W; ++c) {
+      wz[c] = az.w[c];
+      wzdz[c] = az.w[c] * (az.dx0 + c * h);
+      dwz[c] = az.dw[c];
+    }
     for (int a = 0; a < W; ++a) {
       const double dxa = ax.dx0 + a * h;
       for (int b = 0; b < W; ++b) {
         const double dxb = ay.dx0 + b * h;
         const double wab = ax.w[a] * ay.w[b], gxab = ax.dw[a] * ay.w[b], gyab = ax.w[a] * ay.dw[b];
-        // Affine momentum without the z part of dx, completed per node below.
-        const double q0 = mv[0] + Q[0] * dxa + Q[1] * dxb, q1 = mv[1] + Q[3] * dxa + Q[4] * dxb,
-                     q2 = mv[2] + Q[6] * dxa + Q[7] * dxb;
-        GridNode *row[W];
-        grid_.touch_row<W>(ax.base + a, ay.base + b, az.base, row);
+        // Node (a, b, c) gets  mm * w_c + mz * w_c dz_c  into (mass, momentum), with the affine momentum
+        // m (v + C dx) split into its x, y part (mm) and its z part (mz), and  fw * w_c + fd * w_c'
+        // into force.
+        const Lane4 mm = wab * Lane4{m, m * v[0] + Q[0] * dxa + Q[1] * dxb, m * v[1] + Q[3] * dxa + Q[4] * dxb,
+                                     m * v[2] + Q[6] * dxa + Q[7] * dxb};
+        const Lane4 mz = wab * Lane4{0.0, Q[2], Q[5], Q[8]};
+        const Lane4 fw = gxab * S[0] + gyab * S[1], fd = wab * S[2];
+        GridNode *const *row = nodes + (a * W + b) * W;
         for (int c = 0; c < W; ++c) {
-          const double dxc = az.dx0 + c * h;
-          const double wt = wab * az.w[c];
-          const double gx = gxab * az.w[c], gy = gyab * az.w[c], gz = wab * az.dw[c];
-          GridNode &node = *row[c];
-          node.mass += wt * m;
-          node.momentum[0] += wt * (q0 + Q[2] * dxc);
-          node.momentum[1] += wt * (q1 + Q[5] * dxc);
-          node.momentum[2] += wt * (q2 + Q[8] * dxc);
-          node.force[0] -= S[0] * gx + S[1] * gy + S[2] * gz;
-          node.force[1] -= S[3] * gx + S[4] * gy + S[5] * gz;
-          node.force[2] -= S[6] * gx + S[7] * gy + S[8] * gz;
+          double *mass_momentum = node_slots(*row[c]) + kMassMomentumSlot;
+          double *force = node_slots(*row[c]) + kForceSlot;
+          store_lanes(mass_momentum, load_lanes(mass_momentum) + wz[c] * mm + wzdz[c] * mz);
+          store_lanes(force, load_lanes(force) + wz[c] * fw + dwz[c] * fd);
         }
       }
     }
@@ -223,67 +240,78 @@ void Solver::apply_boundary_conditions() {
   });
 }
 
-template <class K>
+template <class K, bool apic>
 void Solver::g2p(ParticleViews &p, double dt) {
   const double h = params_.h, inv_h = 1.0 / h;
   const double *o = params_.origin;
-  const bool apic = params_.transfer == TransferScheme::APIC;
   const double flip = params_.flip_fraction;
   constexpr int W = K::width;
   // APIC with quadratic B-splines: D_p = h^2/4 I. For the linear kernel the affine matrix is the
   // velocity gradient (D_p is singular for a point on a node).
   constexpr bool quadratic = W == 3;
   const double inv_D = 4.0 / (h * h);
+  const GridNode *nodes[W * W * W];  // the stencil's node addresses, kept as in p2g
+  std::array<int, 3> nodes_base{};
+  bool have_nodes = false;
   for (std::size_t n = 0; n < p.count; ++n) {
     const double *x = p.x[n];
     const Axis<K> ax(x[0], o[0], h, inv_h), ay(x[1], o[1], h, inv_h), az(x[2], o[2], h, inv_h);
+    const std::array<int, 3> base{ax.base, ay.base, az.base};
+    if (!have_nodes || base != nodes_base) {
+      grid_.at_stencil<W>(base, nodes);
+      nodes_base = base;
+      have_nodes = true;
+    }
     // The stencil is a tensor product, so sums over z are taken first per (a, b) row and the x and y
     // factors applied once per row: 9 multiply-adds per node instead of 24, and few live accumulators.
-    double vp[3] = {0, 0, 0}, dv[3] = {0, 0, 0}, B[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    // Each sum runs over four lanes, the velocity's three components and the slot after them (not
+    // used).
+    Lane4 vp{}, dv{}, Gx{}, Gy{}, Gz{}, Bx{}, By{}, Bz{};
     for (int a = 0; a < W; ++a) {
       const double dxa = ax.dx0 + a * h;
       for (int b = 0; b < W; ++b) {
         const double dxb = ay.dx0 + b * h;
-        double r[3] = {0, 0, 0}, rd[3] = {0, 0, 0}, rx[3] = {0, 0, 0}, ro[3] = {0, 0, 0};
-        const GridNode *row[W];
-        grid_.at_row<W>(ax.base + a, ay.base + b, az.base, row);
+        Lane4 r{}, rd{}, rx{}, ro{};
+        const GridNode *const *row = nodes + (a * W + b) * W;
         for (int c = 0; c < W; ++c) {
-          const double wc = az.w[c], dwc = az.dw[c], xc = (az.dx0 + c * h) * wc;
-          const GridNode &node = *row[c];
-          const double *vi = node.velocity;
-          for (int d = 0; d < 3; ++d) {
-            r[d] += wc * vi[d];    // sum_c w_c v
-            rd[d] += dwc * vi[d];  // sum_c w_c' v
-            rx[d] += xc * vi[d];   // sum_c w_c dx_c v
-          }
-          if (!apic)
-            for (int d = 0; d < 3; ++d) ro[d] += wc * node.velocity_old[d];
+          const Lane4 vi = load_lanes(node_slots(*row[c]) + kVelocitySlot);
+          r += az.w[c] * vi;                      // sum_c w_c v
+          rd += az.dw[c] * vi;                    // sum_c w_c' v
+          rx += (az.dx0 + c * h) * az.w[c] * vi;  // sum_c w_c dx_c v
+          if constexpr (!apic) ro += az.w[c] * load_lanes(node_slots(*row[c]) + kVelocityOldSlot);
         }
         const double wab = ax.w[a] * ay.w[b], gxab = ax.dw[a] * ay.w[b], gyab = ax.w[a] * ay.dw[b];
-        for (int d = 0; d < 3; ++d) {
-          vp[d] += wab * r[d];
-          G[3 * d + 0] += gxab * r[d];
-          G[3 * d + 1] += gyab * r[d];
-          G[3 * d + 2] += wab * rd[d];
-        }
-        if (apic && quadratic) {
-          for (int d = 0; d < 3; ++d) {
-            B[3 * d + 0] += wab * dxa * r[d];
-            B[3 * d + 1] += wab * dxb * r[d];
-            B[3 * d + 2] += wab * rx[d];
-          }
-        } else if (!apic) {
-          for (int d = 0; d < 3; ++d) dv[d] += wab * (r[d] - ro[d]);
+        vp += wab * r;
+        Gx += gxab * r;
+        Gy += gyab * r;
+        Gz += wab * rd;
+        if constexpr (apic && quadratic) {
+          Bx += wab * dxa * r;
+          By += wab * dxb * r;
+          Bz += wab * rx;
+        } else if constexpr (!apic) {
+          dv += wab * (r - ro);
         }
       }
+    }
+    double G[9], B[9], vpd[3], dvd[3];
+    for (int d = 0; d < 3; ++d) {
+      G[3 * d + 0] = lane(Gx, d);
+      G[3 * d + 1] = lane(Gy, d);
+      G[3 * d + 2] = lane(Gz, d);
+      B[3 * d + 0] = lane(Bx, d);
+      B[3 * d + 1] = lane(By, d);
+      B[3 * d + 2] = lane(Bz, d);
+      vpd[d] = lane(vp, d);
+      dvd[d] = lane(dv, d);
     }
     double *v = p.v[n];
     double *C = p.C[n];
     if (apic) {
-      for (int d = 0; d < 3; ++d) v[d] = vp[d];
+      for (int d = 0; d < 3; ++d) v[d] = vpd[d];
       for (int e = 0; e < 9; ++e) C[e] = quadratic ? inv_D * B[e] : G[e];
     } else {
-      for (int d = 0; d < 3; ++d) v[d] = flip * (v[d] + dv[d]) + (1.0 - flip) * vp[d];
+      for (int d = 0; d < 3; ++d) v[d] = flip * (v[d] + dvd[d]) + (1.0 - flip) * vpd[d];
       for (int e = 0; e < 9; ++e) C[e] = 0.0;
     }
     // Trial elastic F = (I + dt grad v) F.
@@ -297,10 +325,12 @@ void Solver::g2p(ParticleViews &p, double dt) {
 }
 
 void Solver::grid_to_particles(ParticleViews &p, double dt) {
+  // The scheme is a template argument: the loops then hold no branch and no unused accumulator.
+  const bool apic = params_.transfer == TransferScheme::APIC;
   if (params_.kernel == KernelType::QuadraticBSpline)
-    g2p<QuadraticBSpline>(p, dt);
+    apic ? g2p<QuadraticBSpline, true>(p, dt) : g2p<QuadraticBSpline, false>(p, dt);
   else
-    g2p<LinearHat>(p, dt);
+    apic ? g2p<LinearHat, true>(p, dt) : g2p<LinearHat, false>(p, dt);
 }
 
 void Solver::return_mapping(ParticleViews &p) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,13 @@ static_assert(sizeof(GridNode) == kGridNodeSlots * sizeof(double), "GridNode is 
 /// oracle's level set) and for the slot-wise exchanges.
 inline double *node_slots(GridNode &n) { return &n.mass; }
 inline const double *node_slots(const GridNode &n) { return &n.mass; }
+/// First slot of each group of four doubles the transfers read or write at once: (mass, momentum),
+/// (force, pad0), (velocity, velocity_old[0]) and (velocity_old, pad1[0]).
+constexpr int kMassMomentumSlot = 0, kForceSlot = 4, kVelocitySlot = 8, kVelocityOldSlot = 11;
+static_assert(offsetof(GridNode, momentum) == 1 * sizeof(double) && offsetof(GridNode, force) == kForceSlot * sizeof(double) &&
+                  offsetof(GridNode, velocity) == kVelocitySlot * sizeof(double) &&
+                  offsetof(GridNode, velocity_old) == kVelocityOldSlot * sizeof(double),
+              "GridNode's slots are where the transfers' groups of four expect them");
 
 class SparseGrid {
  public:
@@ -99,6 +107,22 @@ class SparseGrid {
     }
   }
 
+  /// The W^3 nodes of a stencil whose first node is base, flat index (a W + b) W + c for node
+  /// base + (a, b, c), allocating blocks on first touch. A stencil spans at most two blocks per axis:
+  /// each of them is looked up once, not once per row.
+  template <int W>
+  void touch_stencil(const std::array<int, 3> &base, GridNode *(&nodes)[W * W * W]) {
+    stencil<W, true>(base, nodes);
+  }
+  /// The same for a stencil whose blocks exist (read-only).
+  template <int W>
+  void at_stencil(const std::array<int, 3> &base, const GridNode *(&nodes)[W * W * W]) const {
+    const_cast<SparseGrid *>(this)->stencil<W, false>(base, const_cast<GridNode *(&)[W * W * W]>(nodes));
+  }
+  /// Changes whenever node addresses taken before may have become stale (clear(), or the block pool
+  /// grew): a caller that keeps node pointers between calls compares it.
+  std::uint64_t layout_version() const { return layout_version_; }
+
   /// Node at global index if it is in the box and its block exists, else nullptr.
   const GridNode *find(int i, int j, int k) const {
     if (!in_box(i, j, k)) return nullptr;
@@ -167,6 +191,38 @@ class SparseGrid {
     offset = ((li & 3u) << 4) | ((lj & 3u) << 2) | (lk & 3u);
   }
   int32_t activate(std::size_t table_index);
+  template <int W, bool Touch>
+  void stencil(const std::array<int, 3> &base, GridNode *(&nodes)[W * W * W]) {
+    static_assert(W <= kBlock + 1, "a stencil spans at most two blocks per axis");
+    unsigned first_block[3], block_step[3][W], lane[3][W];
+    for (int d = 0; d < 3; ++d) {
+      const unsigned l = static_cast<unsigned>(base[d] - box_lo_[d]);
+      first_block[d] = l >> 2;
+      for (int c = 0; c < W; ++c) {
+        block_step[d][c] = ((l + c) >> 2) - first_block[d];
+        lane[d][c] = (l + c) & 3u;
+      }
+    }
+    // Block id of each of the (up to) 2 x 2 x 2 blocks, all activated before any address is taken.
+    int32_t id[2][2][2];
+    const unsigned last[3] = {block_step[0][W - 1], block_step[1][W - 1], block_step[2][W - 1]};
+    for (unsigned x = 0; x <= last[0]; ++x)
+      for (unsigned y = 0; y <= last[1]; ++y)
+        for (unsigned z = 0; z <= last[2]; ++z) {
+          const std::size_t b =
+              (static_cast<std::size_t>(first_block[0] + x) * nblk_[1] + (first_block[1] + y)) * nblk_[2] +
+              (first_block[2] + z);
+          int32_t k = table_[b];
+          if (Touch && k < 0) k = activate(b);
+          id[x][y][z] = k;
+        }
+    int n = 0;
+    for (int a = 0; a < W; ++a)
+      for (int b = 0; b < W; ++b)
+        for (int c = 0; c < W; ++c, ++n)
+          nodes[n] = &blocks_[id[block_step[0][a]][block_step[1][b]][block_step[2][c]]]
+                             [(lane[0][a] << 4) | (lane[1][b] << 2) | lane[2][c]];
+  }
 
   double origin_[3];
   double h_;
@@ -177,6 +233,7 @@ class SparseGrid {
   std::vector<std::size_t> active_;                   ///< table index of each active block
   std::vector<int32_t> active_ids_;
   std::vector<std::array<int, 3>> active_origin_;     ///< global index of each active block's first node
+  std::uint64_t layout_version_ = 0;
 };
 
 /// Ghost exchange of a SparseGrid with the six face neighbours, in three sweeps.

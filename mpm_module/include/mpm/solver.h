@@ -101,7 +101,7 @@ class Solver {
 
  private:
   template <class K> void p2g(const ParticleViews &p);
-  template <class K> void g2p(ParticleViews &p, double dt);
+  template <class K, bool apic> void g2p(ParticleViews &p, double dt);
   void check_point_in_reach(const double x[3]) const;
   void forget_wall_cache();
   /// The wall state of a node for the walls at rest, kept across steps (their distance field does not
