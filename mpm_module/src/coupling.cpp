@@ -6,6 +6,7 @@
 
 #include "mpm/errors.h"
 #include "mpm/kernels.h"
+#include "lanes.h"
 
 namespace mpm {
 
@@ -98,32 +99,26 @@ CouplingSummary Coupling::scatter(const SparseGrid &mpm, const GrainViews &g, co
         }
     if (covered) {
       // mass and momentum of the run's grains per stencil node, then added to the grid once
-      double sum[W][W][W][4] = {};
+      Lane4 sum[W * W * W] = {};
       for (std::size_t e = r; e < end; ++e) {
         const std::size_t n = static_cast<std::uint32_t>(order_[e]);
         coupled[n] = 1;
         const double *w = &weights_[3 * n * W];
         const double m = *g.mass[n];
         const double *v = g.v[n];
-        const double mv[4] = {m, m * v[0], m * v[1], m * v[2]};
-        for (int a = 0; a < W; ++a)
+        const Lane4 mv{m, m * v[0], m * v[1], m * v[2]};
+        for (int a = 0, k = 0; a < W; ++a)
           for (int b = 0; b < W; ++b) {
             const double wab = w[a] * w[W + b];
-            for (int c = 0; c < W; ++c) {
-              const double wt = wab * w[2 * W + c];
-              for (int q = 0; q < 4; ++q) sum[a][b][c][q] += wt * mv[q];
-            }
+            for (int c = 0; c < W; ++c, ++k) sum[k] += (wab * w[2 * W + c]) * mv;
           }
       }
-      for (int a = 0; a < W; ++a)
-        for (int b = 0; b < W; ++b) {
-          GridNode *row[W];
-          grid_.touch_row<W>(base[0] + a, base[1] + b, base[2], row);
-          for (int c = 0; c < W; ++c) {
-            row[c]->mass += sum[a][b][c][0];
-            for (int d = 0; d < 3; ++d) row[c]->momentum[d] += sum[a][b][c][1 + d];
-          }
-        }
+      GridNode *nodes[W * W * W];
+      grid_.touch_stencil<W>({base[0], base[1], base[2]}, nodes);
+      for (int k = 0; k < W * W * W; ++k) {
+        double *mass_momentum = node_slots(*nodes[k]) + kMassMomentumSlot;
+        store_lanes(mass_momentum, load_lanes(mass_momentum) + sum[k]);
+      }
       coupled_runs_.push_back(Run{{base[0], base[1], base[2]}, static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(end)});
       s.coupled_grains += end - r;
     }
@@ -172,30 +167,28 @@ void Coupling::gather(GrainViews &g, double position_factor) const {
     throw DomainError("coupling: grid_to_grains got " + std::to_string(g.count) + " grains, grains_to_grid " +
                       std::to_string(plan_count_));
   for (const Run &run : coupled_runs_) {
-    // the stencil's velocity increments, read once for the run
-    double inc[W][W][W][3];
-    for (int a = 0; a < W; ++a)
-      for (int b = 0; b < W; ++b) {
-        const GridNode *row[W];
-        grid_.at_row<W>(run.base[0] + a, run.base[1] + b, run.base[2], row);
-        for (int c = 0; c < W; ++c)
-          for (int d = 0; d < 3; ++d) inc[a][b][c][d] = row[c]->velocity[d] - row[c]->velocity_old[d];
-      }
+    // the stencil's velocity increments, read once for the run; lanes 0-2 (velocity minus velocity_old,
+    // each four slots from its first component; the fourth lane is not used)
+    Lane4 inc[W * W * W];
+    const GridNode *nodes[W * W * W];
+    grid_.at_stencil<W>({run.base[0], run.base[1], run.base[2]}, nodes);
+    for (int k = 0; k < W * W * W; ++k)
+      inc[k] = load_lanes(node_slots(*nodes[k]) + kVelocitySlot) - load_lanes(node_slots(*nodes[k]) + kVelocityOldSlot);
     for (std::uint32_t e = run.begin; e < run.end; ++e) {
       const std::size_t n = static_cast<std::uint32_t>(order_[e]);
       const double *w = &weights_[3 * n * W];
       // contracted one axis at a time: short independent sums instead of one chain of W^3 additions
-      double dv[3] = {0, 0, 0};
-      for (int a = 0; a < W; ++a) {
-        double along_a[3] = {0, 0, 0};
+      Lane4 dv_lanes{};
+      for (int a = 0, k = 0; a < W; ++a) {
+        Lane4 along_a{};
         for (int b = 0; b < W; ++b) {
-          double along_b[3] = {0, 0, 0};
-          for (int c = 0; c < W; ++c)
-            for (int d = 0; d < 3; ++d) along_b[d] += w[2 * W + c] * inc[a][b][c][d];
-          for (int d = 0; d < 3; ++d) along_a[d] += w[W + b] * along_b[d];
+          Lane4 along_b{};
+          for (int c = 0; c < W; ++c, ++k) along_b += w[2 * W + c] * inc[k];
+          along_a += w[W + b] * along_b;
         }
-        for (int d = 0; d < 3; ++d) dv[d] += w[a] * along_a[d];
+        dv_lanes += w[a] * along_a;
       }
+      const double dv[3] = {lane(dv_lanes, 0), lane(dv_lanes, 1), lane(dv_lanes, 2)};
       double *v = g.v[n];
       double *x = g.x[n];
       for (int d = 0; d < 3; ++d) {
