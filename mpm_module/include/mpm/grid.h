@@ -81,32 +81,6 @@ class SparseGrid {
     locate(i, j, k, b, offset);
     return blocks_[table_[b]][offset];
   }
-  /// The W nodes (i, j, k + c), c < W, of one stencil row, allocating blocks on first touch. Nodes
-  /// consecutive in k are consecutive in a block: two locates at most instead of W.
-  template <int W>
-  void touch_row(int i, int j, int k, GridNode *(&row)[W]) {
-    const int in_block = kBlock - static_cast<int>(static_cast<unsigned>(k - box_lo_[2]) & 3u);
-    // Activating a block may move the pool: both blocks exist before any pointer is taken.
-    if (in_block < W) touch(i, j, k + in_block);
-    GridNode *first = &touch(i, j, k);
-    for (int c = 0; c < W && c < in_block; ++c) row[c] = first + c;
-    if (in_block < W) {
-      GridNode *next = const_cast<GridNode *>(&at(i, j, k + in_block));
-      for (int c = in_block; c < W; ++c) row[c] = next + (c - in_block);
-    }
-  }
-  /// The same for nodes whose blocks exist (read-only).
-  template <int W>
-  void at_row(int i, int j, int k, const GridNode *(&row)[W]) const {
-    const GridNode *first = &at(i, j, k);
-    const int in_block = kBlock - static_cast<int>(static_cast<unsigned>(k - box_lo_[2]) & 3u);
-    for (int c = 0; c < W && c < in_block; ++c) row[c] = first + c;
-    if (in_block < W) {
-      const GridNode *next = &at(i, j, k + in_block);
-      for (int c = in_block; c < W; ++c) row[c] = next + (c - in_block);
-    }
-  }
-
   /// The W^3 nodes of a stencil whose first node is base, flat index (a W + b) W + c for node
   /// base + (a, b, c), allocating blocks on first touch. A stencil spans at most two blocks per axis:
   /// each of them is looked up once, not once per row.
