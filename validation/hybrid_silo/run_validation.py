@@ -73,14 +73,14 @@ def main() -> int:
                          "(-var tclosed): the same bed and the same delay as the hybrid. Gives the DEM's own "
                          "curve scatter (held DEM against DEM) and the hybrid against the held DEM; writes "
                          "validation_..._held.json")
-    ap.add_argument("--shear-friction", type=float, default=0.0, metavar="MU",
+    ap.add_argument("--shear-friction", type=float, default=None, metavar="MU",
                     help="the continuum's friction as the grains' plane-shear coefficient (the deck's -var "
-                         "mucont, fix mpm/material shear_friction) instead of its 22 deg; writes its own table "
-                         "validation_..._muMU.json")
+                         "mucont, fix mpm/material shear_friction; 0 = its friction angle phicont, 22 deg) "
+                         "instead of the deck's default (0.339); writes its own table validation_..._muMU.json")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     tag = "" if args.mpm_every == 1 else f"_mpm_every{args.mpm_every}"
-    if args.shear_friction > 0:
+    if args.shear_friction is not None:
         tag += f"_mu{args.shear_friction:g}"
     if args.held_control:
         tag += "_held"
@@ -125,7 +125,7 @@ def main() -> int:
             hyb_dir = args.out / f"{key}_hybrid{tag}"
             hyb, _ = run_silo(key, hyb_dir, exe="liggghts-hybrid", np_=args.np,
                               variables={**variables, "hybrid": 1, "adaptive": 1, "mpmevery": args.mpm_every,
-                                         "mucont": args.shear_friction})
+                                         **({} if args.shear_friction is None else {"mucont": args.shear_friction})})
             rows[key] = {"ratio": ratio, "seed": seed, "dem": dem, "hybrid": hyb.as_dict(),
                          "rate_error": hyb.rate_kg_s / dem["rate_kg_s"] - 1.0,
                          "curve_error": curve_error(dem_dir, hyb_dir) if dem["workdir"] else None,
@@ -189,7 +189,8 @@ def main() -> int:
     axes[1].legend(fontsize=7)
     fig.suptitle("Adaptive hybrid silo against plain DEM (30 614 grains, np 2"
                  + (f", continuum every {args.mpm_every} steps" if args.mpm_every > 1 else "")
-                 + (f", continuum shear_friction {args.shear_friction:g}" if args.shear_friction > 0 else "") + ")",
+                 + ("" if args.shear_friction is None else f", continuum shear_friction {args.shear_friction:g}"
+                    if args.shear_friction > 0 else ", continuum 22 deg") + ")",
                  fontsize=10)
     fig.tight_layout()
     png = REPO / "validation" / "hybrid_silo" / f"silo_hybrid_vs_dem{tag}.png"
