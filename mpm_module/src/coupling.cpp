@@ -167,8 +167,8 @@ void Coupling::gather(GrainViews &g, double position_factor) const {
     throw DomainError("coupling: grid_to_grains got " + std::to_string(g.count) + " grains, grains_to_grid " +
                       std::to_string(plan_count_));
   for (const Run &run : coupled_runs_) {
-    // the stencil's velocity increments, read once for the run; lanes 0-2 (velocity minus velocity_old,
-    // each four slots from its first component; the fourth lane is not used)
+    // the stencil's velocity increments, read once for the run: velocity minus velocity_old in lanes
+    // 0-2 (lane 3 is not used)
     Lane4 inc[W * W * W];
     const GridNode *nodes[W * W * W];
     grid_.at_stencil<W>({run.base[0], run.base[1], run.base[2]}, nodes);

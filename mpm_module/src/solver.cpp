@@ -152,13 +152,8 @@ void Solver::p2g(const ParticleViews &p) {
     const double vol = wp * *p.volume0[n];
     Lane4 S[3];
     for (int d = 0; d < 3; ++d) S[d] = Lane4{-vol * tau[d], -vol * tau[3 + d], -vol * tau[6 + d], 0.0};
-    // Per z node: its weight, its weight times its z offset, and its weight's derivative.
-    double wz[W], wzdz[W], dwz[W];
-    for (int c = 0; c < W; ++c) {
-      wz[c] = az.w[c];
-      wzdz[c] = az.w[c] * (az.dx0 + c * h);
-      dwz[c] = az.dw[c];
-    }
+    double wzdz[W];  // per z node: its weight times its z offset
+    for (int c = 0; c < W; ++c) wzdz[c] = az.w[c] * (az.dx0 + c * h);
     for (int a = 0; a < W; ++a) {
       const double dxa = ax.dx0 + a * h;
       for (int b = 0; b < W; ++b) {
@@ -175,8 +170,8 @@ void Solver::p2g(const ParticleViews &p) {
         for (int c = 0; c < W; ++c) {
           double *mass_momentum = node_slots(*row[c]) + kMassMomentumSlot;
           double *force = node_slots(*row[c]) + kForceSlot;
-          store_lanes(mass_momentum, load_lanes(mass_momentum) + wz[c] * mm + wzdz[c] * mz);
-          store_lanes(force, load_lanes(force) + wz[c] * fw + dwz[c] * fd);
+          store_lanes(mass_momentum, load_lanes(mass_momentum) + az.w[c] * mm + wzdz[c] * mz);
+          store_lanes(force, load_lanes(force) + az.w[c] * fw + az.dw[c] * fd);
         }
       }
     }
@@ -307,7 +302,7 @@ void Solver::g2p(ParticleViews &p, double dt) {
     }
     double *v = p.v[n];
     double *C = p.C[n];
-    if (apic) {
+    if constexpr (apic) {
       for (int d = 0; d < 3; ++d) v[d] = vpd[d];
       for (int e = 0; e < 9; ++e) C[e] = quadratic ? inv_D * B[e] : G[e];
     } else {
