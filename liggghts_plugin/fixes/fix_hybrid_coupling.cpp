@@ -690,6 +690,7 @@ void FixHybridCoupling::follow_decomposition() {
 }
 
 void FixHybridCoupling::setup(int) {
+  atoms_may_change();
   // A continuum step left under way by an earlier run (each run finishes its last one) is finished on
   // the atoms as they are, before the grid follows the subdomains.
   if (substeps_ > 0) {
@@ -732,6 +733,7 @@ void FixHybridCoupling::setup(int) {
 }
 
 void FixHybridCoupling::pre_neighbor() {
+  atoms_may_change();
   // Shrink-wrapped boxes change the subdomains at re-neighbouring; the grid follows.
   follow_decomposition();
 }
@@ -764,7 +766,7 @@ void FixHybridCoupling::relax_held_points(int host_steps) {
 // before re-neighbouring (points migrate and are sorted then), before a conversion, at a run's end.
 void FixHybridCoupling::end_of_step() {
   const Clock::time_point t0 = Clock::now();
-  collect_elements();
+  if (!elements_unchanged()) collect_elements();
   solver_->reset_wall_impulse();
   // walls move with the step's end time
   solver_->set_time(update->atime + (update->ntimestep - update->atimestep) * update->dt);
@@ -782,7 +784,7 @@ void FixHybridCoupling::end_of_step() {
     deck_error_one(lmp, who(), e.what());
   }
   for (int d = 0; d < 3; ++d) wall_force_[d] = -solver_->wall_impulse()[d] / update->dt;
-  refresh_zone_output();
+  if (!zone_output_current_) refresh_zone_output();
   if (next_conversion_ > 0 && update->ntimestep == next_conversion_ - 1) stash_contact_stress();
   mpm_seconds_ += seconds_since(t0);
 }
@@ -799,6 +801,13 @@ void FixHybridCoupling::collect_elements() {
   }
   candidate_.assign(grain_index_.size(), 1);
   coupled_.assign(grain_index_.size(), 0);
+  elements_current_ = true;
+  elements_neighbor_call_ = neighbor->lastcall;
+  elements_nlocal_ = atom->nlocal;
+}
+
+bool FixHybridCoupling::elements_unchanged() const {
+  return elements_current_ && neighbor->lastcall == elements_neighbor_call_ && atom->nlocal == elements_nlocal_;
 }
 
 mpm::ParticleViews FixHybridCoupling::point_views() {
@@ -1449,6 +1458,7 @@ void FixHybridCoupling::set_arrays(int i) {
 // For dump custom: f_ID[1] = role (0 discrete grain, 1 hybrid grain, 2 material point; -1 other atoms),
 // f_ID[2] = the share of the material this element carries (grain: its weight; point: its continuum share).
 void FixHybridCoupling::refresh_zone_output() {
+  zone_output_current_ = true;
   for (int i = 0; i < atom->nlocal; ++i) {
     const int t = atom->type[i];
     if (t == point_type_) {

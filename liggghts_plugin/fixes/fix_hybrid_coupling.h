@@ -184,6 +184,14 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   };
   mutable std::unordered_map<CellKey, Label, CellKeyHash> label_cache_;
   std::vector<int> point_index_, grain_index_;
+  // The element lists and the zone output hold until the atoms change, which LIGGGHTS does only on
+  // re-neighbouring steps (exchange, sort, insertion, deletion, conversions): end_of_step rebuilds them
+  // then, not every step.
+  bool elements_current_ = false, zone_output_current_ = false;
+  LAMMPS_NS::bigint elements_neighbor_call_ = -1;
+  int elements_nlocal_ = -1;
+  void atoms_may_change() { elements_current_ = zone_output_current_ = false; }
+  bool elements_unchanged() const;
   std::vector<unsigned char> candidate_, coupled_;
   LAMMPS_NS::Compute *stress_ = nullptr;
   std::string stress_id_;

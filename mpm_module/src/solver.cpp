@@ -49,9 +49,10 @@ void Solver::set_decomposition(const Decomposition &dec) {
 void Solver::forget_wall_cache() {
   wall_cache_block_.clear();
   wall_cache_.clear();
+  wall_contacts_.clear();
 }
 
-unsigned char &Solver::wall_state(int i, int j, int k) {
+int32_t &Solver::wall_entry(int i, int j, int k) {
   if (wall_cache_block_.size() != grid_.box_blocks()) wall_cache_block_.assign(grid_.box_blocks(), -1);
   const std::size_t slot = grid_.box_slot(i, j, k);
   int32_t &block = wall_cache_block_[slot / SparseGrid::kBlockNodes];
@@ -213,25 +214,46 @@ void Solver::apply_boundary_conditions() {
   // A node on the wall surface is constrained; the tolerance absorbs the round-off of sampled or
   // triangulated geometry (a distance of +1e-17 m at a node that lies on the plane).
   const double on_wall = 1e-6 * h;
-  bool any_at_rest = false;
-  for (const Wall &wall : walls_) any_at_rest |= wall.at_rest();
+  bool any_at_rest = false, any_moving = false;
+  for (const Wall &wall : walls_) (wall.at_rest() ? any_at_rest : any_moving) = true;
   grid_.for_each_node([&](int i, int j, int k, GridNode &n) {
     if (n.mass <= 0.0 || !grid_.owns(i, j, k)) return;
-    unsigned char *state = any_at_rest ? &wall_state(i, j, k) : nullptr;
+    int32_t *entry = any_at_rest ? &wall_entry(i, j, k) : nullptr;
+    if (entry && *entry == kClearOfWalls && !any_moving) return;
     const Eigen::Vector3d xi(params_.origin[0] + i * h, params_.origin[1] + j * h, params_.origin[2] + k * h);
-    bool near_wall_at_rest = false;
-    for (const Wall &wall : walls_) {
-      const bool at_rest = wall.at_rest();
-      if (at_rest && *state == kClearOfWalls) continue;
+    if (entry && *entry == kWallUnknown) {
+      // first visit: the walls at rest holding this node, in wall order
+      const std::size_t first = wall_contacts_.size();
+      for (std::size_t w = 0; w < walls_.size(); ++w) {
+        if (!walls_[w].at_rest()) continue;
+        Eigen::Vector3d normal;
+        if (walls_[w].distance(xi, time_, normal) <= on_wall)
+          wall_contacts_.push_back(CachedContact{normal, static_cast<int>(w), false});
+      }
+      if (wall_contacts_.size() == first) {
+        *entry = kClearOfWalls;
+      } else {
+        wall_contacts_.back().last = true;
+        *entry = kFirstContact + static_cast<int32_t>(first);
+      }
+    }
+    // The walls act in their order, each on the velocity the previous ones left.
+    const CachedContact *cached = entry && *entry >= kFirstContact ? &wall_contacts_[*entry - kFirstContact] : nullptr;
+    Eigen::Map<Eigen::Vector3d> v(n.velocity);
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      const Wall &wall = walls_[w];
       Eigen::Vector3d normal;
-      if (wall.distance(xi, time_, normal) > on_wall) continue;
-      near_wall_at_rest |= at_rest;
-      Eigen::Map<Eigen::Vector3d> v(n.velocity);
+      if (wall.at_rest()) {
+        if (!cached || cached->wall != static_cast<int>(w)) continue;
+        normal = cached->normal;
+        cached = cached->last ? nullptr : cached + 1;
+      } else if (wall.distance(xi, time_, normal) > on_wall) {
+        continue;
+      }
       const Eigen::Vector3d before = v;
       v = wall.constrain(v, normal);
       wall_impulse_ += n.mass * (v - before);
     }
-    if (state && *state == kWallUnknown) *state = near_wall_at_rest ? kNearWall : kClearOfWalls;
   });
 }
 

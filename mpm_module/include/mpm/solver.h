@@ -54,8 +54,11 @@ class Solver {
   const std::vector<Wall> &walls() const { return walls_; }
   /// A host-moved wall's (Wall::moved_by_host) velocity and shift for the coming stages.
   void move_wall(std::size_t index, const Eigen::Vector3d &velocity, const Eigen::Vector3d &shift) {
-    walls_.at(index).velocity = velocity;
-    walls_.at(index).shift = shift;
+    Wall &wall = walls_.at(index);
+    const bool was_at_rest = wall.at_rest();
+    wall.velocity = velocity;
+    wall.shift = shift;
+    if (wall.at_rest() != was_at_rest) forget_wall_cache();
   }
 
   /// Largest stable step over all ranks: cfl h / (c + |v|max). One MPI_Allreduce of one double.
@@ -104,10 +107,17 @@ class Solver {
   template <class K, bool apic> void g2p(ParticleViews &p, double dt);
   void check_point_in_reach(const double x[3]) const;
   void forget_wall_cache();
-  /// The wall state of a node for the walls at rest, kept across steps (their distance field does not
-  /// change): most nodes are far from every wall, and a mesh wall's distance costs interpolations.
-  unsigned char &wall_state(int i, int j, int k);
-  static constexpr unsigned char kWallUnknown = 0, kClearOfWalls = 1, kNearWall = 2;
+  /// The walls at rest that hold a node, with their normals, kept across steps (their distance field
+  /// does not change): most nodes are far from every wall, and a mesh wall's distance costs
+  /// interpolations, so each node's distances are evaluated once. Returns the node's cache entry:
+  /// kWallUnknown, kClearOfWalls, or kFirstContact + the index of its first entry in wall_contacts_.
+  int32_t &wall_entry(int i, int j, int k);
+  static constexpr int32_t kWallUnknown = 0, kClearOfWalls = 1, kFirstContact = 2;
+  struct CachedContact {
+    Eigen::Vector3d normal;
+    int wall;   ///< index in walls_
+    bool last;  ///< the node's last entry
+  };
 
   SolverParams params_;
   DruckerPrager material_;
@@ -116,7 +126,8 @@ class Solver {
   GridExchange exchange_;
   std::vector<Wall> walls_;
   std::vector<int32_t> wall_cache_block_;  ///< per box block: index into wall_cache_, or -1
-  std::vector<std::array<unsigned char, SparseGrid::kBlockNodes>> wall_cache_;
+  std::vector<std::array<int32_t, SparseGrid::kBlockNodes>> wall_cache_;
+  std::vector<CachedContact> wall_contacts_;
   Eigen::Vector3d wall_impulse_ = Eigen::Vector3d::Zero();
   double time_ = 0.0;
 };
