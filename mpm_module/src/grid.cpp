@@ -72,16 +72,29 @@ std::size_t SparseGrid::allocated_bytes() const {
 // ------------------------------------------------------------------------------------------------ exchange
 namespace {
 
-constexpr int kTagCount = 7301, kTagData = 7302;
+constexpr int kTagData = 7302;  // + side: the two sides of an axis may go to the same rank
 
-// Exchanges a buffer with the neighbour `to` while receiving from `from` (either may be MPI_PROC_NULL).
-void swap_buffers(MPI_Comm comm, int to, int from, const std::vector<double> &send, std::vector<double> &recv) {
-  long nsend = static_cast<long>(send.size()), nrecv = 0;
-  MPI_Sendrecv(&nsend, 1, MPI_LONG, to, kTagCount, &nrecv, 1, MPI_LONG, from, kTagCount, comm, MPI_STATUS_IGNORE);
-  if (from == MPI_PROC_NULL) nrecv = 0;
-  recv.resize(static_cast<std::size_t>(nrecv));
-  MPI_Sendrecv(send.data(), static_cast<int>(nsend), MPI_DOUBLE, to, kTagData, recv.data(),
-               static_cast<int>(nrecv), MPI_DOUBLE, from, kTagData, comm, MPI_STATUS_IGNORE);
+// One axis's swap: the buffers of both sides are sent at once and each received with its length probed,
+// so that neither rank waits while the other packs or unpacks, and a message needs no count ahead of it.
+void swap_buffers(MPI_Comm comm, const int to[2], const int from[2], const std::vector<double> (&send)[2],
+                  std::vector<double> (&recv)[2]) {
+  MPI_Request requests[2];
+  int nrequests = 0;
+  for (int side = 0; side < 2; ++side)
+    if (to[side] != MPI_PROC_NULL)
+      MPI_Isend(send[side].data(), static_cast<int>(send[side].size()), MPI_DOUBLE, to[side], kTagData + side, comm,
+                &requests[nrequests++]);
+  for (int side = 0; side < 2; ++side) {
+    recv[side].clear();
+    if (from[side] == MPI_PROC_NULL) continue;
+    MPI_Status status;
+    MPI_Probe(from[side], kTagData + side, comm, &status);
+    int n = 0;
+    MPI_Get_count(&status, MPI_DOUBLE, &n);
+    recv[side].resize(static_cast<std::size_t>(n));
+    MPI_Recv(recv[side].data(), n, MPI_DOUBLE, from[side], kTagData + side, comm, MPI_STATUS_IGNORE);
+  }
+  MPI_Waitall(nrequests, requests, MPI_STATUSES_IGNORE);
 }
 
 // Number of grid nodes across the periodic box along d (periodic axes need boxlen = n h).
@@ -108,14 +121,17 @@ int wrap_shift(const Decomposition &dec, const SparseGrid &g, int d, int side) {
 // the owned ones (their ghosts were forwarded in an earlier sweep); along later axes the whole box,
 // so that corner contributions travel in two or three hops. `take(node, out)` appends a node's record
 // (or returns false to skip it) and clears what it sent; `add(node, in)` sums a received record.
+// Within an axis the two sides touch disjoint nodes (ghosts beyond either face are sent, owned nodes
+// receive), so both are packed before and unpacked after one swap.
 template <class Take, class Add>
 void GridExchange::reverse_sweeps(SparseGrid &g, int record, Take &&take, Add &&add) {
   for (int d = 0; d < 3; ++d) {
     // A rank alone along a non-periodic axis owns its whole box along it: no slab, nothing to send.
     if (dec_.neighbor[d][0] == MPI_PROC_NULL && dec_.neighbor[d][1] == MPI_PROC_NULL) continue;
+    const int to[2] = {dec_.neighbor[d][0], dec_.neighbor[d][1]}, from[2] = {dec_.neighbor[d][1], dec_.neighbor[d][0]};
     for (int side = 0; side < 2; ++side) {
-      const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
-      send_.clear();
+      std::vector<double> &out = send_[side];
+      out.clear();
       const int shift = wrap_shift(dec_, g, d, side);
       // The slab: beyond the owned range along d, owned along the axes already swept, the box elsewhere.
       std::array<int, 3> lo = g.box_lo(), hi = g.box_hi();
@@ -128,64 +144,67 @@ void GridExchange::reverse_sweeps(SparseGrid &g, int record, Take &&take, Add &&
       else
         lo[d] = g.owned_hi()[d];
       g.for_each_node_in(lo, hi, [&](int i, int j, int k, GridNode &n) {
-        const std::size_t at = send_.size();
+        const std::size_t at = out.size();
         int s[3] = {i, j, k};
         s[d] += shift;
-        send_.insert(send_.end(), {double(s[0]), double(s[1]), double(s[2])});
+        out.insert(out.end(), {double(s[0]), double(s[1]), double(s[2])});
         // The ghost's contribution now belongs to its owner; the ghost copy is refreshed by a forward copy.
-        if (!take(n, send_) || to == MPI_PROC_NULL) send_.resize(at);
+        if (!take(n, out) || to[side] == MPI_PROC_NULL) out.resize(at);
       });
-      swap_buffers(dec_.comm, to, from, send_, recv_);
-      for (std::size_t r = 0; r < recv_.size(); r += 3 + record) {
-        const int i = static_cast<int>(recv_[r]), j = static_cast<int>(recv_[r + 1]), k = static_cast<int>(recv_[r + 2]);
+    }
+    swap_buffers(dec_.comm, to, from, send_, recv_);
+    for (const std::vector<double> &in : recv_)
+      for (std::size_t r = 0; r < in.size(); r += 3 + record) {
+        const int i = static_cast<int>(in[r]), j = static_cast<int>(in[r + 1]), k = static_cast<int>(in[r + 2]);
         if (!g.in_box(i, j, k))
           throw DomainError("MPM grid: a neighbour sent ghost data for a node outside this rank's box");
-        add(g.touch(i, j, k), &recv_[r + 3]);
+        add(g.touch(i, j, k), &in[r + 3]);
       }
-    }
   }
 }
 
 // Reverse order of reverse_sweeps: sweep d sends owned-along-d nodes within the ghost width of the face,
 // including ghosts received along earlier-swept axes, so that corners are filled too.
+// Within an axis the two sides are again disjoint: owned nodes are sent, ghosts receive.
 template <class Put, class Get>
 void GridExchange::forward_sweeps(SparseGrid &g, int record, Put &&put, Get &&get) {
   const int w = g.ghost_nodes();
   for (int d = 2; d >= 0; --d) {
     if (dec_.neighbor[d][0] == MPI_PROC_NULL && dec_.neighbor[d][1] == MPI_PROC_NULL) continue;
+    const int to[2] = {dec_.neighbor[d][0], dec_.neighbor[d][1]}, from[2] = {dec_.neighbor[d][1], dec_.neighbor[d][0]};
     for (int side = 0; side < 2; ++side) {
-      const int to = dec_.neighbor[d][side], from = dec_.neighbor[d][1 - side];
-      send_.clear();
+      std::vector<double> &out = send_[side];
+      out.clear();
+      if (to[side] == MPI_PROC_NULL) continue;
       const int shift = wrap_shift(dec_, g, d, side);
-      if (to != MPI_PROC_NULL) {
-        // Owned nodes within w of the face along d, owned along the axes swept before, the box elsewhere.
-        std::array<int, 3> lo = g.box_lo(), hi = g.box_hi();
-        for (int e = 0; e < d; ++e) {
-          lo[e] = g.owned_lo()[e];
-          hi[e] = g.owned_hi()[e];
-        }
-        if (side == 0) {
-          lo[d] = g.owned_lo()[d];
-          hi[d] = std::min(g.owned_lo()[d] + w, g.owned_hi()[d]);
-        } else {
-          lo[d] = std::max(g.owned_hi()[d] - w, g.owned_lo()[d]);
-          hi[d] = g.owned_hi()[d];
-        }
-        g.for_each_node_in(lo, hi, [&](int i, int j, int k, GridNode &n) {
-          const std::size_t at = send_.size();
-          int s[3] = {i, j, k};
-          s[d] += shift;
-          send_.insert(send_.end(), {double(s[0]), double(s[1]), double(s[2])});
-          if (!put(n, send_)) send_.resize(at);
-        });
+      // Owned nodes within w of the face along d, owned along the axes swept before, the box elsewhere.
+      std::array<int, 3> lo = g.box_lo(), hi = g.box_hi();
+      for (int e = 0; e < d; ++e) {
+        lo[e] = g.owned_lo()[e];
+        hi[e] = g.owned_hi()[e];
       }
-      swap_buffers(dec_.comm, to, from, send_, recv_);
-      for (std::size_t r = 0; r < recv_.size(); r += 3 + record) {
-        const int i = static_cast<int>(recv_[r]), j = static_cast<int>(recv_[r + 1]), k = static_cast<int>(recv_[r + 2]);
-        if (!g.in_box(i, j, k)) continue;  // beyond this rank's ghost layer
-        get(g.touch(i, j, k), &recv_[r + 3]);
+      if (side == 0) {
+        lo[d] = g.owned_lo()[d];
+        hi[d] = std::min(g.owned_lo()[d] + w, g.owned_hi()[d]);
+      } else {
+        lo[d] = std::max(g.owned_hi()[d] - w, g.owned_lo()[d]);
+        hi[d] = g.owned_hi()[d];
       }
+      g.for_each_node_in(lo, hi, [&](int i, int j, int k, GridNode &n) {
+        const std::size_t at = out.size();
+        int s[3] = {i, j, k};
+        s[d] += shift;
+        out.insert(out.end(), {double(s[0]), double(s[1]), double(s[2])});
+        if (!put(n, out)) out.resize(at);
+      });
     }
+    swap_buffers(dec_.comm, to, from, send_, recv_);
+    for (const std::vector<double> &in : recv_)
+      for (std::size_t r = 0; r < in.size(); r += 3 + record) {
+        const int i = static_cast<int>(in[r]), j = static_cast<int>(in[r + 1]), k = static_cast<int>(in[r + 2]);
+        if (!g.in_box(i, j, k)) continue;  // beyond this rank's ghost layer
+        get(g.touch(i, j, k), &in[r + 3]);
+      }
   }
 }
 

@@ -228,7 +228,7 @@ class GridExchange {
   template <class Take, class Add> void reverse_sweeps(SparseGrid &g, int record, Take &&take, Add &&add);
   template <class Put, class Get> void forward_sweeps(SparseGrid &g, int record, Put &&put, Get &&get);
   Decomposition dec_;
-  std::vector<double> send_, recv_;
+  std::vector<double> send_[2], recv_[2];  ///< per side of the axis being swept
 };
 
 }  // namespace mpm
