@@ -971,8 +971,8 @@ void FixHybridCoupling::run_oracle() {
     deck_error_one(lmp, who(), e.what());
   }
   const std::array<long, 3> mine = oracle_->owned_counts();
-  const double local[3] = {double(mine[0]), double(mine[1]), double(mine[2])};
-  MPI_Allreduce(local, cells_by_label_, 3, MPI_DOUBLE, MPI_SUM, world);
+  const double local[4] = {double(mine[0]), double(mine[1]), double(mine[2]), double(oracle_->owned_shear_promoted())};
+  MPI_Allreduce(local, cells_by_label_, 4, MPI_DOUBLE, MPI_SUM, world);
 }
 
 double FixHybridCoupling::full_grain_mass(int i) const {
@@ -1587,6 +1587,8 @@ double FixHybridCoupling::compute_vector(int n) {
   sums[28] = last_conversion_[5];
   sums[29] = continuum_steps_;
   MPI_Allreduce(&coupling_exchange_seconds_, &sums[30], 1, MPI_DOUBLE, MPI_MAX, world);
+  sums[31] = cells_by_label_[3];
+  sums[32] = oracle_ ? oracle_->mean_rate() : 0.0;  // the same on every rank
   MPI_Allreduce(wall_force_, &sums[14], 3, MPI_DOUBLE, MPI_SUM, world);
   for (int d = 0; d < 3; ++d) sums[17 + d] = sums[4] > 0 ? sums[17 + d] / sums[4] : 0.0;  // hybrid band's centre
   std::memcpy(vector_cache_, sums, sizeof sums);

@@ -45,7 +45,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   static constexpr int kState = 32;
   static constexpr int kF = 0, kC = 9, kTau = 18, kQ = 27, kVc = 28, kVol0 = 29, kShare = 30, kHeld = 31;
   /// compute_vector entries (doc/fix_hybrid_coupling.md lists them).
-  static constexpr int kVectorSize = 31;
+  static constexpr int kVectorSize = 33;
 
   FixHybridCoupling(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
   ~FixHybridCoupling() override;
@@ -204,7 +204,8 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::size_t coupled_last_ = 0, shared_nodes_last_ = 0;
   double coupling_seconds_ = 0.0, mpm_seconds_ = 0.0, conversion_seconds_ = 0.0;
   double coupling_exchange_seconds_ = 0.0;  ///< of coupling_seconds_, in the coupling grid's exchanges
-  double cells_by_label_[3] = {0, 0, 0};  // all ranks, after the last oracle update
+  // all ranks, after the last oracle update: cells discrete, hybrid, continuum, and sent discrete by oracle 2
+  double cells_by_label_[4] = {0, 0, 0, 0};
   double vector_cache_[kVectorSize] = {0};
   LAMMPS_NS::bigint vector_step_ = -1;
   double wall_force_[3] = {0, 0, 0};  // this rank's continuum push on the walls, last step [N]

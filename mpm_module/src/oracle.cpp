@@ -413,15 +413,19 @@ void ZoneOracle::label_cells() {
   const double lo = params_.depth - params_.half_thickness, hi = params_.depth + params_.half_thickness;
   std::unordered_map<CellIndex, Zone, CellIndexHash> next;
   next.reserve(cells.size());
+  shear_promoted_owned_ = 0;
   for (const auto &kv : cells) {
     Extent e = kv.second;
     if (e.nodes < r * r * r) e.dmin = 0.0;  // missing nodes are dilute
     Zone z = e.dmax <= lo ? Zone::discrete : (e.dmin >= hi ? Zone::continuum : Zone::hybrid);
     auto old = labels_.find(kv.first);
     const bool was_discrete = old != labels_.end() && old->second == Zone::discrete;
-    if (shear && (e.xi_max > params_.shear_threshold ||
-                  (was_discrete && e.xi_max > params_.shear_release * params_.shear_threshold)))
+    if (shear && z != Zone::discrete &&
+        (e.xi_max > params_.shear_threshold ||
+         (was_discrete && e.xi_max > params_.shear_release * params_.shear_threshold))) {
       z = Zone::discrete;
+      if (cell_centre_owned(kv.first)) ++shear_promoted_owned_;
+    }
     if (old != labels_.end() && z != Zone::hybrid && old->second != Zone::hybrid && old->second != z) z = Zone::hybrid;
     next.emplace(kv.first, z);
   }

@@ -319,12 +319,17 @@ TEST(ZoneOracle, ShearBandIsFlaggedAndUniformShearIsNot) {
   EXPECT_EQ(flagged->label_at(in_band), mpm::Zone::discrete);
   EXPECT_EQ(probe->label_at(in_band), mpm::Zone::continuum);
   EXPECT_LT(far, centre);
+  // the count of cells oracle 2 changed (f_ID[32]): every discrete cell beyond the distance's own
+  EXPECT_EQ(probe->owned_shear_promoted(), 0);
+  EXPECT_GT(flagged->owned_shear_promoted(), 0);
+  EXPECT_EQ(flagged->owned_shear_promoted(), flagged->owned_counts()[0] - probe->owned_counts()[0]);
 
   auto plain = run(uniform, 0.05);
   double worst = 0.0;
   for (int k = 1; k < 15; ++k) worst = std::max(worst, xi_at(*plain, node_z(k)));
   EXPECT_LT(worst, 1e-9);  // linear velocity: central and one-sided differences are exact
   EXPECT_EQ(plain->label_at(in_band), mpm::Zone::continuum);
+  EXPECT_EQ(plain->owned_shear_promoted(), 0);
 }
 
 // A flagged band that widens (b -> 1.4 b) lowers xi below the threshold but above shear_release x it:

@@ -109,6 +109,9 @@ class ZoneOracle {
   double mean_rate() const { return mean_rate_; }  ///< <gdot> of the last update (oracle 2)
   /// Cells of each label whose centre lies in this rank's subdomain (each cell counted by one rank).
   std::array<long, 3> owned_counts() const;
+  /// Of those, the cells oracle 2 sent discrete (or kept discrete) where the distance alone would not
+  /// have: what the localization flag changed at the last update (0 with oracle 2 off).
+  long owned_shear_promoted() const { return shear_promoted_owned_; }
   /// The labels of those cells, for a restart file.
   std::vector<std::pair<CellIndex, Zone>> owned_labels() const;
   /// Labels of an earlier update (from a restart file, any rank's cells): the next update applies the
@@ -128,8 +131,9 @@ class ZoneOracle {
   Decomposition dec_;
   double hl_;
   double ls_origin_[3];
-  int window_nodes_;
-  double mean_rate_ = 0.0;  ///< half width m of the (2m+1)^3 window
+  int window_nodes_;  ///< half width m of the (2m+1)^3 window
+  double mean_rate_ = 0.0;
+  long shear_promoted_owned_ = 0;
   SparseGrid grid_;
   GridExchange exchange_;
   std::unordered_map<CellIndex, Zone, CellIndexHash> labels_;
