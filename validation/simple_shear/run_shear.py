@@ -99,7 +99,7 @@ def run_one(out: Path, key: str, seed: int, xi: float) -> dict:
         cell = float(key.split("_h")[1].split("mm")[0]) / 1000.0  # key: ARM_hXmm[_xiT]_sSEED
         exe = "liggghts-hybrid"
         variables = {"hybrid": 1, "cell": cell, "shear": xi if key.startswith("hyb2") else 0,
-                     "mpmonly": int(key.startswith("mpm"))}
+                     "mpmonly": int(key.startswith("mpm")), "placement": "relax" if "_relax" in key else "darts"}
     variables.update({"outdir": workdir, "seed": seed})
     # the run reads a copy: LIGGGHTS reads its input as it goes, so an edit during a run would break it
     workdir.mkdir(parents=True, exist_ok=True)
@@ -119,6 +119,8 @@ def main() -> int:
     ap.add_argument("--xi", type=float, default=0.5, help="oracle 2 threshold of the hybrid arms")
     ap.add_argument("--arms", nargs="+", default=["dem", "mpm_h12mm", "mpm_h6mm", "hyb1_h12mm", "hyb1_h6mm",
                                                       "hyb2_h12mm", "hyb2_h6mm"])
+    ap.add_argument("--placement", choices=["darts", "relax"], default="darts",
+                    help="enrichment's grain placement in the hybrid arms (relax: key ARM_hXmm[_xiT]_relax_sSEED)")
     ap.add_argument("--dem-seeds", type=int, default=2, help="DEM runs (insertion seeds) for the scatter")
     args = ap.parse_args()
     args.out = args.out.resolve()
@@ -129,11 +131,13 @@ def main() -> int:
     for arm in args.arms:
         seeds = SEEDS[:args.dem_seeds] if arm == "dem" else SEEDS[:1]
         tag = f"_xi{args.xi:g}" if arm.startswith("hyb2") else ""  # oracle 2 runs: key ARM_hXmm_xiT_sSEED
+        if arm.startswith("hyb") and args.placement == "relax":
+            tag += "_relax"
         todo += [(f"{arm}{tag}_s{s}", s) for s in seeds]
     for key, seed in todo:
         if key in rows:
             continue
-        rows[key] = run_one(args.out, key, seed, float(key.split("_xi")[1].split("_s")[0]) if "_xi" in key else 0.0)
+        rows[key] = run_one(args.out, key, seed, float(key.split("_xi")[1].split("_")[0]) if "_xi" in key else 0.0)
         db.write_text(json.dumps(rows, indent=2) + "\n")
     for key, row in rows.items():  # measured again from the stored dumps (cheap)
         row.update(profile(args.out / key, row["vplate"]))
