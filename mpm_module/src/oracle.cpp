@@ -420,13 +420,15 @@ void ZoneOracle::label_cells() {
     Zone z = e.dmax <= lo ? Zone::discrete : (e.dmin >= hi ? Zone::continuum : Zone::hybrid);
     auto old = labels_.find(kv.first);
     const bool was_discrete = old != labels_.end() && old->second == Zone::discrete;
-    if (shear && z != Zone::discrete &&
-        (e.xi_max > params_.shear_threshold ||
-         (was_discrete && e.xi_max > params_.shear_release * params_.shear_threshold))) {
+    auto via_hybrid = [&](Zone to) {  // no switch between discrete and continuum in one update
+      return old != labels_.end() && to != Zone::hybrid && old->second != Zone::hybrid && old->second != to ? Zone::hybrid : to;
+    };
+    const Zone by_distance = via_hybrid(z);
+    if (shear && (e.xi_max > params_.shear_threshold ||
+                  (was_discrete && e.xi_max > params_.shear_release * params_.shear_threshold)))
       z = Zone::discrete;
-      if (cell_centre_owned(kv.first)) ++shear_promoted_owned_;
-    }
-    if (old != labels_.end() && z != Zone::hybrid && old->second != Zone::hybrid && old->second != z) z = Zone::hybrid;
+    z = via_hybrid(z);
+    if (z != by_distance && cell_centre_owned(kv.first)) ++shear_promoted_owned_;
     next.emplace(kv.first, z);
   }
   labels_.swap(next);

@@ -383,6 +383,10 @@ TEST(ZoneOracle, FlaggedCellsStayDiscreteAboveTheReleaseThreshold) {
   EXPECT_EQ(held->label_at(in_band), mpm::Zone::discrete);
   EXPECT_EQ(plain->label_at(in_band), mpm::Zone::hybrid);  // on its way to continuum
   EXPECT_EQ(fresh->label_at(in_band), mpm::Zone::continuum);
+  // what oracle 2 changed: the held cells (the distance alone would take them hybrid), nothing in the others
+  EXPECT_GT(held->owned_shear_promoted(), 0);
+  EXPECT_EQ(plain->owned_shear_promoted(), 0);
+  EXPECT_EQ(fresh->owned_shear_promoted(), 0);
   held->update(in_wide);
   EXPECT_EQ(held->label_at(in_band), mpm::Zone::discrete);  // still above the release threshold
 }

@@ -109,8 +109,9 @@ class ZoneOracle {
   double mean_rate() const { return mean_rate_; }  ///< <gdot> of the last update (oracle 2)
   /// Cells of each label whose centre lies in this rank's subdomain (each cell counted by one rank).
   std::array<long, 3> owned_counts() const;
-  /// Of those, the cells oracle 2 sent discrete (or kept discrete) where the distance alone would not
-  /// have: what the localization flag changed at the last update (0 with oracle 2 off).
+  /// Of those, the cells whose label oracle 2 changed at the last update: discrete (or hybrid on the
+  /// way from continuum) where the distance alone would have given hybrid or continuum (0 with oracle 2
+  /// off).
   long owned_shear_promoted() const { return shear_promoted_owned_; }
   /// The labels of those cells, for a restart file.
   std::vector<std::pair<CellIndex, Zone>> owned_labels() const;
