@@ -56,6 +56,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   void pre_exchange() override;
   void pre_neighbor() override;
   void end_of_step() override;
+  int modify_param(int narg, char **arg) override;
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;

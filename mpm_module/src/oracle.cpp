@@ -81,6 +81,13 @@ ZoneOracle::ZoneOracle(const OracleParams &params, const Decomposition &dec)
   grid_.set_subdomain(dec);
 }
 
+void ZoneOracle::set_shear_threshold(double threshold) {
+  OracleParams p = params_;
+  p.shear_threshold = threshold;
+  p.validate();
+  params_ = p;
+}
+
 void ZoneOracle::set_decomposition(const Decomposition &dec) {
   dec_ = dec;
   exchange_.set_decomposition(dec);
@@ -154,7 +161,10 @@ void ZoneOracle::restore_labels(const std::vector<std::pair<CellIndex, Zone>> &l
 void ZoneOracle::update(const OracleInput &in, const std::function<double(const double *)> &wall_distance) {
   bin(in);
   packing_and_velocity(wall_distance);
-  if (params_.shear_threshold > 0.0) strain_rate_and_localization();
+  if (params_.shear_threshold > 0.0)
+    strain_rate_and_localization();
+  else
+    mean_rate_ = 0.0;
   interface_distance(wall_distance);
   label_cells();
 }

@@ -95,6 +95,14 @@ CASES = {
     "time_step_above_limit": ("youngs 5e6", "youngs 5e12",
                               ["fix hyb hybrid/coupling", "exceeds the continuum's stable limit",
                                "keyword 'cell' value '0.01'"]),
+    "fix_modify_shear_without_oracle2": ("pin band hybrid", "pin band hybrid\nfix_modify hyb shear 1",
+                                         ["fix_modify hyb", "keyword 'shear' value '1' needs oracle 2 set up"]),
+    "fix_modify_shear_negative": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
+                                  "0.01 window 0.006 shear 0.1 shear_floor 1 shear_length 0.003\n"
+                                  "fix_modify hyb shear -1",
+                                  ["fix_modify hyb", "keyword 'shear' value '-1' is outside"]),
+    "fix_modify_shear_without_value": ("pin band hybrid", "pin band hybrid\nfix_modify hyb shear",
+                                       ["fix_modify hyb", "keyword 'shear' needs a value"]),
     "mpm_every_zero": ("pin band hybrid", "pin band hybrid mpm_every 0",
                        ["fix hyb", "keyword 'mpm_every' value '0' is outside"]),
     # 3 x 2e-5 s against the continuum's limit of 0.3 x 0.01 m / 67 m/s = 4.5e-5 s

@@ -391,6 +391,39 @@ TEST(ZoneOracle, FlaggedCellsStayDiscreteAboveTheReleaseThreshold) {
   EXPECT_EQ(held->label_at(in_band), mpm::Zone::discrete);  // still above the release threshold
 }
 
+// fix_modify ID shear T: the threshold changes from the next update on; 0 switches oracle 2 off.
+TEST(ZoneOracle, ShearThresholdCanBeChangedBetweenUpdates) {
+  const double z0 = 0.16, U = 0.5;
+  Elements e;
+  e.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; },
+            [=](double z) { return U * std::tanh((z - z0) / (4 * kD)); });
+  auto in = e.input();
+  const double in_band[3] = {0.05, 0.05, z0 - 0.5 * kH};
+  mpm::OracleParams p = params(0.04, 0.01);
+  p.grain_length = kD;
+  p.rate_floor = 0.1;  // oracle 2 set up, threshold 0: off
+  mpm::ZoneOracle oracle(p, column_box());
+  oracle.update(in);
+  EXPECT_EQ(oracle.label_at(in_band), mpm::Zone::continuum);
+  EXPECT_EQ(oracle.mean_rate(), 0.0);
+  oracle.set_shear_threshold(0.05);
+  oracle.update(in);
+  EXPECT_EQ(oracle.label_at(in_band), mpm::Zone::hybrid);  // on its way from continuum
+  oracle.update(in);
+  EXPECT_EQ(oracle.label_at(in_band), mpm::Zone::discrete);
+  EXPECT_GT(oracle.mean_rate(), 0.0);
+  oracle.set_shear_threshold(0.0);
+  oracle.update(in);
+  EXPECT_EQ(oracle.label_at(in_band), mpm::Zone::hybrid);  // on its way back
+  EXPECT_EQ(oracle.owned_shear_promoted(), 0);
+  EXPECT_EQ(oracle.mean_rate(), 0.0);
+  EXPECT_THROW(oracle.set_shear_threshold(-1.0), mpm::ParameterError);
+  mpm::OracleParams bare = params(0.04, 0.01);  // no rate floor or length
+  mpm::ZoneOracle without(bare, column_box());
+  EXPECT_THROW(without.set_shear_threshold(0.05), mpm::ParameterError);
+  EXPECT_EQ(without.params().shear_threshold, 0.0);  // a refused change leaves the oracle as it was
+}
+
 TEST(ZoneOracle, ParametersAreValidated) {
   mpm::OracleParams p = params(0.08, 0.02);
   p.half_thickness = 0.08;

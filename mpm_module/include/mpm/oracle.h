@@ -105,6 +105,9 @@ class ZoneOracle {
   bool sample(const double *x, double &distance, double &phi, double &localization) const;
   const std::unordered_map<CellIndex, Zone, CellIndexHash> &labels() const { return labels_; }
   const OracleParams &params() const { return params_; }
+  /// Oracle 2's threshold from the next update on (0 switches it off, its other parameters kept);
+  /// validated as the parameters are (a threshold above 0 needs grain_length and rate_floor).
+  void set_shear_threshold(double threshold);
   double level_set_spacing() const { return hl_; }
   double mean_rate() const { return mean_rate_; }  ///< <gdot> of the last update (oracle 2)
   /// Cells of each label whose centre lies in this rank's subdomain (each cell counted by one rank).
