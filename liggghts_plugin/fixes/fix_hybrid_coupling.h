@@ -205,7 +205,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::size_t coupled_last_ = 0, shared_nodes_last_ = 0;
   double coupling_seconds_ = 0.0, mpm_seconds_ = 0.0, conversion_seconds_ = 0.0;
   double coupling_exchange_seconds_ = 0.0;  ///< of coupling_seconds_, in the coupling grid's exchanges
-  // all ranks, after the last oracle update: cells discrete, hybrid, continuum, and sent discrete by oracle 2
+  // all ranks, after the last oracle update: cells discrete, hybrid, continuum, and those oracle 2 relabelled
   double cells_by_label_[4] = {0, 0, 0, 0};
   double vector_cache_[kVectorSize] = {0};
   LAMMPS_NS::bigint vector_step_ = -1;
