@@ -680,13 +680,14 @@ void FixHybridCoupling::cell_error(const mpm::DomainError &e) {
 }
 
 // fix_modify ID shear T: oracle 2's threshold from the next oracle update on, 0 = off. Only where the
-// fix's own keywords set oracle 2 up (its rate floor and length are kept from them).
+// fix's own keywords set oracle 2 up (its rate floor and length are kept from them). The oracle holds
+// the threshold; oracle_params_ only built it.
 int FixHybridCoupling::modify_param(int narg, char **arg) {
   if (narg < 1 || std::string(arg[0]) != "shear") return 0;
   DeckArgs a(lmp, "fix_modify " + std::string(id), narg, arg, 0);
   const std::string kw = a.keyword();
   const double threshold = a.real(kw, 0, 1e30);
-  if (!oracle_ || oracle_params_.rate_floor <= 0.0 || oracle_params_.grain_length <= 0.0)
+  if (!oracle_ || oracle_->params().rate_floor <= 0.0 || oracle_->params().grain_length <= 0.0)
     a.fail("keyword 'shear' value '" + std::string(arg[1]) +
            "' needs oracle 2 set up by the fix's own keywords (oracle distance ... shear T shear_floor F shear_length L)");
   try {
@@ -694,7 +695,6 @@ int FixHybridCoupling::modify_param(int narg, char **arg) {
   } catch (const mpm::ParameterError &e) {
     a.fail(std::string("keyword 'shear': ") + e.what());
   }
-  oracle_params_.shear_threshold = threshold;
   return 2;
 }
 

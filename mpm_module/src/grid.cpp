@@ -115,6 +115,28 @@ int wrap_shift(const Decomposition &dec, const SparseGrid &g, int d, int side) {
   return crosses ? (side == 0 ? 1 : -1) * periodic_nodes(dec, g, d) : 0;
 }
 
+// Appends, for each node of [lo, hi) that `keep(node, out)` writes a record for, its index shifted by
+// `shift` along d (the neighbour's numbering across a periodic face) followed by that record.
+template <class Keep>
+void pack_slab(SparseGrid &g, const std::array<int, 3> &lo, const std::array<int, 3> &hi, int d, int shift,
+               std::vector<double> &out, Keep &&keep) {
+  g.for_each_node_in(lo, hi, [&](int i, int j, int k, GridNode &n) {
+    const std::size_t at = out.size();
+    int s[3] = {i, j, k};
+    s[d] += shift;
+    out.insert(out.end(), {double(s[0]), double(s[1]), double(s[2])});
+    if (!keep(n, out)) out.resize(at);
+  });
+}
+
+// Calls use(i, j, k, record) for every record received from either side.
+template <class Use>
+void for_each_record(const std::vector<double> (&recv)[2], int record, Use &&use) {
+  for (const std::vector<double> &in : recv)
+    for (std::size_t r = 0; r < in.size(); r += 3 + record)
+      use(static_cast<int>(in[r]), static_cast<int>(in[r + 1]), static_cast<int>(in[r + 2]), &in[r + 3]);
+}
+
 }  // namespace
 
 // Sweep d sends the ghost slabs beyond the owned range along d. Ranges along axes already swept are
@@ -143,23 +165,16 @@ void GridExchange::reverse_sweeps(SparseGrid &g, int record, Take &&take, Add &&
         hi[d] = g.owned_lo()[d];
       else
         lo[d] = g.owned_hi()[d];
-      g.for_each_node_in(lo, hi, [&](int i, int j, int k, GridNode &n) {
-        const std::size_t at = out.size();
-        int s[3] = {i, j, k};
-        s[d] += shift;
-        out.insert(out.end(), {double(s[0]), double(s[1]), double(s[2])});
-        // The ghost's contribution now belongs to its owner; the ghost copy is refreshed by a forward copy.
-        if (!take(n, out) || to[side] == MPI_PROC_NULL) out.resize(at);
-      });
+      // The ghost's contribution now belongs to its owner (take clears it, also where there is no
+      // neighbour to send it to); the ghost copy is refreshed by a forward copy.
+      pack_slab(g, lo, hi, d, shift, out,
+                [&](GridNode &n, std::vector<double> &rec) { return take(n, rec) && to[side] != MPI_PROC_NULL; });
     }
     swap_buffers(dec_.comm, to, from, send_, recv_);
-    for (const std::vector<double> &in : recv_)
-      for (std::size_t r = 0; r < in.size(); r += 3 + record) {
-        const int i = static_cast<int>(in[r]), j = static_cast<int>(in[r + 1]), k = static_cast<int>(in[r + 2]);
-        if (!g.in_box(i, j, k))
-          throw DomainError("MPM grid: a neighbour sent ghost data for a node outside this rank's box");
-        add(g.touch(i, j, k), &in[r + 3]);
-      }
+    for_each_record(recv_, record, [&](int i, int j, int k, const double *in) {
+      if (!g.in_box(i, j, k)) throw DomainError("MPM grid: a neighbour sent ghost data for a node outside this rank's box");
+      add(g.touch(i, j, k), in);
+    });
   }
 }
 
@@ -190,21 +205,12 @@ void GridExchange::forward_sweeps(SparseGrid &g, int record, Put &&put, Get &&ge
         lo[d] = std::max(g.owned_hi()[d] - w, g.owned_lo()[d]);
         hi[d] = g.owned_hi()[d];
       }
-      g.for_each_node_in(lo, hi, [&](int i, int j, int k, GridNode &n) {
-        const std::size_t at = out.size();
-        int s[3] = {i, j, k};
-        s[d] += shift;
-        out.insert(out.end(), {double(s[0]), double(s[1]), double(s[2])});
-        if (!put(n, out)) out.resize(at);
-      });
+      pack_slab(g, lo, hi, d, shift, out, put);
     }
     swap_buffers(dec_.comm, to, from, send_, recv_);
-    for (const std::vector<double> &in : recv_)
-      for (std::size_t r = 0; r < in.size(); r += 3 + record) {
-        const int i = static_cast<int>(in[r]), j = static_cast<int>(in[r + 1]), k = static_cast<int>(in[r + 2]);
-        if (!g.in_box(i, j, k)) continue;  // beyond this rank's ghost layer
-        get(g.touch(i, j, k), &in[r + 3]);
-      }
+    for_each_record(recv_, record, [&](int i, int j, int k, const double *in) {
+      if (g.in_box(i, j, k)) get(g.touch(i, j, k), in);  // else beyond this rank's ghost layer
+    });
   }
 }
 
