@@ -61,8 +61,11 @@ double level_set_spacing_of(const OracleParams &p) {
 // Material points sit about h/ppc apart and drift: each marks the nodes within half a grid cell dense,
 // so that a continuum has no holes at any point spacing up to about h.
 int point_reach(const OracleParams &p) { return (p.refine + 1) / 2; }
+// Oracle 2 gives discrete cells a hybrid rim, which needs the labels of the cells next to those a rank
+// queries: one more MPM cell of ghost nodes (and one node for an atom just outside its subdomain).
 int ghost_width(const OracleParams &p, int window_nodes) {
-  return std::max({window_nodes + 1, point_reach(p) + 1, p.refine});
+  const bool rim = p.grain_length > 0.0 && p.rate_floor > 0.0;  // oracle 2 set up, whatever its threshold now
+  return std::max({window_nodes + 1, point_reach(p) + 1, p.refine, rim ? 2 * p.refine + 1 : 0});
 }
 int half_window(const OracleParams &p, double hl) {
   // (2m + 1) hl closest to the requested side
@@ -421,9 +424,9 @@ void ZoneOracle::label_cells() {
     if (shear && s[kPhi] >= phiT) e.xi_max = std::max(e.xi_max, s[kXi]);
   });
   const double lo = params_.depth - params_.half_thickness, hi = params_.depth + params_.half_thickness;
-  std::unordered_map<CellIndex, Zone, CellIndexHash> next;
+  std::unordered_map<CellIndex, Zone, CellIndexHash> next, by_distance;
   next.reserve(cells.size());
-  shear_promoted_owned_ = 0;
+  if (shear) by_distance.reserve(cells.size());
   for (const auto &kv : cells) {
     Extent e = kv.second;
     if (e.nodes < r * r * r) e.dmin = 0.0;  // missing nodes are dilute
@@ -433,14 +436,39 @@ void ZoneOracle::label_cells() {
     auto via_hybrid = [&](Zone to) {  // no switch between discrete and continuum in one update
       return old != labels_.end() && to != Zone::hybrid && old->second != Zone::hybrid && old->second != to ? Zone::hybrid : to;
     };
-    const Zone by_distance = via_hybrid(z);
+    if (shear) by_distance.emplace(kv.first, via_hybrid(z));
     if (shear && (e.xi_max > params_.shear_threshold ||
                   (was_discrete && e.xi_max > params_.shear_release * params_.shear_threshold)))
       z = Zone::discrete;
-    z = via_hybrid(z);
-    if (z != by_distance && cell_centre_owned(kv.first)) ++shear_promoted_owned_;
-    next.emplace(kv.first, z);
+    next.emplace(kv.first, via_hybrid(z));
   }
+  shear_promoted_owned_ = 0;
+  if (!shear) {
+    labels_.swap(next);
+    return;
+  }
+  // The distance's labels are graded. Oracle 2's discrete cells are not: a flagged cell may lie next to
+  // continuum, where grains and continuum would meet uncoupled (grains fall into the continuum and it
+  // flows into them). So every continuum cell next to a discrete one (26 neighbours) is hybrid, and
+  // conversion gives it twins. Decided on the labels before this pass, so one pass, and the same on
+  // every rank: the ghost layer holds the neighbours of every cell a rank queries.
+  std::vector<CellIndex> rim;
+  for (const auto &kv : next) {
+    if (kv.second != Zone::continuum) continue;
+    const CellIndex &c = kv.first;
+    bool touches = false;
+    for (long a = -1; a <= 1 && !touches; ++a)
+      for (long b = -1; b <= 1 && !touches; ++b)
+        for (long d = -1; d <= 1 && !touches; ++d) {
+          if (!a && !b && !d) continue;
+          auto nb = next.find(CellIndex{c.i + a, c.j + b, c.k + d});
+          touches = nb != next.end() && nb->second == Zone::discrete;
+        }
+    if (touches) rim.push_back(c);
+  }
+  for (const CellIndex &c : rim) next[c] = Zone::hybrid;
+  for (const auto &kv : next)
+    if (kv.second != by_distance[kv.first] && cell_centre_owned(kv.first)) ++shear_promoted_owned_;
   labels_.swap(next);
 }
 

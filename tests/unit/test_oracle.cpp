@@ -332,6 +332,54 @@ TEST(ZoneOracle, ShearBandIsFlaggedAndUniformShearIsNot) {
   EXPECT_EQ(plain->owned_shear_promoted(), 0);
 }
 
+// A band flagged inside a thick continuum: its discrete cells get a hybrid rim (the distance's labels are
+// graded, oracle 2's would not be), so that grains and continuum meet through coupled twins, never
+// directly. The rim counts as changed by oracle 2 (f_ID[32]).
+TEST(ZoneOracle, OracleTwoGivesItsDiscreteCellsAHybridRim) {
+  const double z0 = 0.24, b = 4 * kD, U = 0.5, top = 0.48;
+  Elements e;
+  e.lattice(0.16, 0.16, top, [](double, double, double) { return true; },
+            [&](double z) { return U * std::tanh((z - z0) / b); });
+  auto in = e.input();
+  auto oracle = [&](double threshold) {
+    mpm::OracleParams p = params(0.04, 0.01);
+    p.shear_threshold = threshold;
+    p.grain_length = kD;
+    p.rate_floor = 0.1;
+    auto o = std::make_unique<mpm::ZoneOracle>(p, column_box(0.56));
+    o->update(in);
+    return o;
+  };
+  auto layer = [](const mpm::ZoneOracle &o, int k) {
+    const double x[3] = {0.05, 0.09, (k + 0.5) * kH};
+    return o.label_at(x);
+  };
+  auto probe = oracle(1e9);   // xi computed, nothing flagged
+  auto flagged = oracle(0.22);  // the two layers at the band's centre (xi 0.27 there, below 0.22 a layer out)
+  for (int k = 3; k <= 8; ++k) ASSERT_EQ(layer(*probe, k), mpm::Zone::continuum) << "layer " << k;
+  EXPECT_EQ(layer(*flagged, 5), mpm::Zone::discrete);
+  EXPECT_EQ(layer(*flagged, 6), mpm::Zone::discrete);
+  EXPECT_EQ(layer(*flagged, 4), mpm::Zone::hybrid);  // the rim
+  EXPECT_EQ(layer(*flagged, 7), mpm::Zone::hybrid);
+  EXPECT_EQ(layer(*flagged, 3), mpm::Zone::continuum);  // one cell only
+  EXPECT_EQ(layer(*flagged, 8), mpm::Zone::continuum);
+  int touching = 0;
+  for (const auto &kv : flagged->labels()) {
+    if (kv.second != mpm::Zone::continuum) continue;
+    for (long a = -1; a <= 1; ++a)
+      for (long bb = -1; bb <= 1; ++bb)
+        for (long c = -1; c <= 1; ++c) {
+          auto nb = flagged->labels().find(mpm::CellIndex{kv.first.i + a, kv.first.j + bb, kv.first.k + c});
+          touching += nb != flagged->labels().end() && nb->second == mpm::Zone::discrete;
+        }
+  }
+  EXPECT_EQ(touching, 0);
+  // 16 cells a layer: two layers made discrete and two made hybrid
+  EXPECT_EQ(flagged->owned_shear_promoted(), 64);
+  EXPECT_EQ(flagged->owned_counts()[0] - probe->owned_counts()[0], 32);
+  EXPECT_EQ(flagged->owned_counts()[1] - probe->owned_counts()[1], 32);
+}
+
 // A flagged band that widens (b -> 1.4 b) lowers xi below the threshold but above shear_release x it:
 // with the release threshold its cells stay discrete; without (release 1) they leave, through hybrid.
 TEST(ZoneOracle, FlaggedCellsStayDiscreteAboveTheReleaseThreshold) {

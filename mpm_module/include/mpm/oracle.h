@@ -22,7 +22,9 @@
 /// dimensionless, ell the grain diameter, <gdot> the mean rate of the dense material (all ranks). A cell
 /// with xi > shear_threshold at any dense node is discrete, and a discrete cell stays so while xi at any
 /// of its dense nodes exceeds shear_release x shear_threshold (velocity noise and the compaction of new
-/// grains must not flip cells each period: every flip is a conversion). Why this form: normalized by the local rate
+/// grains must not flip cells each period: every flip is a conversion). Every cell that would be continuum
+/// next to a discrete cell (26 neighbours) is then hybrid: the distance's labels are graded, a flagged
+/// cell need not be, and grains must meet the continuum through coupled twins. Why this form: normalized by the local rate
 /// (method.md's first suggestion) or by any peak within a fixed reach, the number does not decay in a
 /// band's exponential tails, where gdot and its Laplacian fall together (for v ~ tanh(z/b) the ratio
 /// tends to 4 (ell/b)^2), so whole flows would be flagged. By the mean rate it is the same for any shear
@@ -113,8 +115,8 @@ class ZoneOracle {
   /// Cells of each label whose centre lies in this rank's subdomain (each cell counted by one rank).
   std::array<long, 3> owned_counts() const;
   /// Of those, the cells whose label oracle 2 changed at the last update: discrete (or hybrid on the
-  /// way from continuum) where the distance alone would have given hybrid or continuum (0 with oracle 2
-  /// off).
+  /// way from continuum, or as the rim of a discrete cell) where the distance alone would have given
+  /// hybrid or continuum (0 with oracle 2 off).
   long owned_shear_promoted() const { return shear_promoted_owned_; }
   /// The labels of those cells, for a restart file.
   std::vector<std::pair<CellIndex, Zone>> owned_labels() const;
