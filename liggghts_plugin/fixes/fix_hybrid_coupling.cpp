@@ -162,7 +162,7 @@ std::string FixHybridCoupling::who() const { return std::string("fix ") + id + "
 
 void FixHybridCoupling::parse(int narg, char **arg) {
   DeckArgs a(lmp, who(), narg, arg, 3);
-  bool have_cell = false, train_tolerance_given = false, release_given = false;
+  bool have_cell = false, train_tolerance_given = false, release_given = false, persist_given = false;
   std::vector<std::string> oracle_keywords;
   // the oracle's positive parameters: lengths, the shear threshold and its rate floor
   const std::map<std::string, double *> oracle_lengths = {
@@ -255,6 +255,10 @@ void FixHybridCoupling::parse(int narg, char **arg) {
       oracle_params_.shear_release = a.real(kw, 0, 1, true);
       oracle_keywords.push_back(kw);
       release_given = true;
+    } else if (kw == "shear_persist") {
+      oracle_params_.shear_persist = a.integer(kw, 1, 1000000);
+      oracle_keywords.push_back(kw);
+      persist_given = true;
     } else if (kw == "walls") {
       oracle_params_.walls_discrete = a.choice(kw, "continuum|discrete") == 1;
       oracle_keywords.push_back(kw);
@@ -291,6 +295,8 @@ void FixHybridCoupling::parse(int narg, char **arg) {
     need(oracle_params_.window, "window", "side of the packing-fraction window, about 2 grain diameters");
     if (release_given && oracle_params_.shear_threshold == 0.0)
       a.fail("keyword 'shear_release' needs keyword 'shear' above 0 (oracle 2 is off)");
+    if (persist_given && oracle_params_.shear_threshold == 0.0)
+      a.fail("keyword 'shear_persist' needs keyword 'shear' above 0 (oracle 2 is off)");
     if (oracle_params_.shear_threshold > 0.0) {
       need(oracle_params_.rate_floor, "shear_floor", "smallest strain rate that counts, 1/time units");
       need(oracle_params_.grain_length, "shear_length", "grain diameter of the localization number");
@@ -367,7 +373,9 @@ void FixHybridCoupling::init() {
   // Labels from a restart file carry the hysteresis into the first conversion after it.
   if (oracle_ && !restored_labels_.empty()) {
     oracle_->restore_labels(restored_labels_);
+    oracle_->restore_flag_runs(restored_flag_runs_);
     restored_labels_.clear();
+    restored_flag_runs_.clear();
   }
 
   stress_ = modify->find_compute_id(stress_id_.c_str());
@@ -1525,25 +1533,33 @@ void FixHybridCoupling::unpack_restart(int n, int nth) {
   std::memcpy(state_[n], &extra[n][m + 1], sizeof(double) * kState);
 }
 
-// Global restart record, version 3: {3, conversion pending, conversions so far, step of the next
-// conversion, number of oracle labels, then i j k label of each cell}. Version 2 (before the schedule
-// and the labels were kept) was {2, pending, conversions}.
+// Global restart record, version 4: {4, conversion pending, conversions so far, step of the next
+// conversion, number of oracle labels, then i j k label of each cell, number of cells oracle 2 has
+// flagged at its last updates in a row, then i j k count of each}. Version 3 had no flag counts;
+// version 2 (before the schedule and the labels were kept) was {2, pending, conversions}.
 namespace {
-constexpr double kRestartVersion = 3;
+constexpr double kRestartVersion = 4;
 }
 
 void FixHybridCoupling::write_restart(FILE *fp) {
-  // Every rank's oracle labels, gathered where the file is written.
-  std::vector<double> mine;
-  if (oracle_)
+  // Every rank's oracle labels and flag counts, gathered where the file is written.
+  std::vector<double> labels, runs;
+  if (oracle_) {
     for (const auto &kv : oracle_->owned_labels())
-      mine.insert(mine.end(), {static_cast<double>(kv.first.i), static_cast<double>(kv.first.j),
-                               static_cast<double>(kv.first.k), static_cast<double>(static_cast<int>(kv.second))});
-  const std::vector<double> all = gather_doubles(world, mine, false);
+      labels.insert(labels.end(), {static_cast<double>(kv.first.i), static_cast<double>(kv.first.j),
+                                   static_cast<double>(kv.first.k), static_cast<double>(static_cast<int>(kv.second))});
+    for (const auto &kv : oracle_->owned_flag_runs())
+      runs.insert(runs.end(), {static_cast<double>(kv.first.i), static_cast<double>(kv.first.j),
+                               static_cast<double>(kv.first.k), static_cast<double>(kv.second)});
+  }
+  const std::vector<double> all_labels = gather_doubles(world, labels, false);
+  const std::vector<double> all_runs = gather_doubles(world, runs, false);
   if (comm->me != 0) return;
   std::vector<double> list = {kRestartVersion, conversion_pending_ ? 1.0 : 0.0, static_cast<double>(conversions_total_),
-                              static_cast<double>(next_conversion_), static_cast<double>(all.size() / 4)};
-  list.insert(list.end(), all.begin(), all.end());
+                              static_cast<double>(next_conversion_), static_cast<double>(all_labels.size() / 4)};
+  list.insert(list.end(), all_labels.begin(), all_labels.end());
+  list.push_back(static_cast<double>(all_runs.size() / 4));
+  list.insert(list.end(), all_runs.begin(), all_runs.end());
   const int size = static_cast<int>(list.size() * sizeof(double));
   std::fwrite(&size, sizeof(int), 1, fp);
   std::fwrite(list.data(), sizeof(double), list.size(), fp);
@@ -1551,19 +1567,29 @@ void FixHybridCoupling::write_restart(FILE *fp) {
 
 void FixHybridCoupling::restart(char *buf) {
   const double *list = reinterpret_cast<const double *>(buf);
-  if (list[0] != 2 && list[0] != kRestartVersion)
+  if (list[0] != 2 && list[0] != 3 && list[0] != kRestartVersion)
     deck_error(lmp, who(), "the restart file's global record has version " + std::to_string(list[0]) +
-                               ", this version reads 2 and 3: it was written by another version of liggghts-hybrid");
+                               ", this version reads 2 to 4: it was written by another version of liggghts-hybrid");
   conversion_pending_ = list[1] != 0.0;
   conversions_total_ = static_cast<long>(list[2]);
   if (list[0] == 2) return;  // no schedule, no labels: the next conversion is `every` steps after the restart
   next_conversion_ = static_cast<LAMMPS_NS::bigint>(list[3]);
+  auto cell = [](const double *r) {
+    return mpm::CellIndex{static_cast<long>(r[0]), static_cast<long>(r[1]), static_cast<long>(r[2])};
+  };
   const long nlabels = static_cast<long>(list[4]);
   restored_labels_.clear();
   for (long c = 0; c < nlabels; ++c) {
     const double *r = list + 5 + 4 * c;
-    restored_labels_.emplace_back(mpm::CellIndex{static_cast<long>(r[0]), static_cast<long>(r[1]), static_cast<long>(r[2])},
-                                  static_cast<mpm::Zone>(static_cast<int>(r[3])));
+    restored_labels_.emplace_back(cell(r), static_cast<mpm::Zone>(static_cast<int>(r[3])));
+  }
+  restored_flag_runs_.clear();
+  if (list[0] == 3) return;  // no flag counts: oracle 2 counts from the restart
+  const double *runs = list + 5 + 4 * nlabels;
+  const long nruns = static_cast<long>(runs[0]);
+  for (long c = 0; c < nruns; ++c) {
+    const double *r = runs + 1 + 4 * c;
+    restored_flag_runs_.emplace_back(cell(r), static_cast<int>(r[3]));
   }
 }
 

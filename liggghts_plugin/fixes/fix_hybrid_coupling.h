@@ -173,6 +173,7 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::unique_ptr<mpm::Coupling> coupling_;
   std::unique_ptr<mpm::ZoneOracle> oracle_;  // kept across runs: its labels carry the hysteresis
   std::vector<std::pair<mpm::CellIndex, mpm::Zone>> restored_labels_;  // from a restart file, until init
+  std::vector<std::pair<mpm::CellIndex, int>> restored_flag_runs_;     // the same, oracle 2's flag counts
   struct MovingMesh {
     std::size_t wall;             // index in the solver's walls
     LAMMPS_NS::TriMesh *mesh;

@@ -51,6 +51,7 @@ void OracleParams::validate() const {
     if (!(rate_floor > 0.0) || !std::isfinite(rate_floor)) throw ParameterError("shear floor", rate_floor, "(0, inf) 1/s");
     if (!(shear_release > 0.0 && shear_release <= 1.0)) throw ParameterError("shear release", shear_release, "(0, 1]");
   }
+  if (shear_persist < 1) throw ParameterError("shear persist", shear_persist, "[1, inf) updates");
 }
 
 namespace {
@@ -148,17 +149,39 @@ std::array<long, 3> ZoneOracle::owned_counts() const {
   return count;
 }
 
-std::vector<std::pair<CellIndex, Zone>> ZoneOracle::owned_labels() const {
-  std::vector<std::pair<CellIndex, Zone>> out;
-  for (const auto &kv : labels_)
-    if (cell_centre_owned(kv.first)) out.emplace_back(kv.first, kv.second);
+namespace {
+// The cells of a per-cell map that `keep` accepts, as a list (restart files), and a map refilled from one.
+template <class Value, class Keep>
+std::vector<std::pair<CellIndex, Value>> cells_where(const std::unordered_map<CellIndex, Value, CellIndexHash> &map,
+                                                      Keep keep) {
+  std::vector<std::pair<CellIndex, Value>> out;
+  for (const auto &kv : map)
+    if (keep(kv.first)) out.emplace_back(kv.first, kv.second);
   return out;
+}
+template <class Value, class Keep>
+void refill(std::unordered_map<CellIndex, Value, CellIndexHash> &map, const std::vector<std::pair<CellIndex, Value>> &from,
+            Keep keep) {
+  map.clear();
+  for (const auto &kv : from)
+    if (keep(kv.first)) map.emplace(kv.first, kv.second);
+}
+}  // namespace
+
+std::vector<std::pair<CellIndex, Zone>> ZoneOracle::owned_labels() const {
+  return cells_where(labels_, [this](const CellIndex &c) { return cell_centre_owned(c); });
 }
 
 void ZoneOracle::restore_labels(const std::vector<std::pair<CellIndex, Zone>> &labels) {
-  labels_.clear();
-  for (const auto &kv : labels)
-    if (cell_in_box(kv.first)) labels_.emplace(kv.first, kv.second);
+  refill(labels_, labels, [this](const CellIndex &c) { return cell_in_box(c); });
+}
+
+std::vector<std::pair<CellIndex, int>> ZoneOracle::owned_flag_runs() const {
+  return cells_where(flag_runs_, [this](const CellIndex &c) { return cell_centre_owned(c); });
+}
+
+void ZoneOracle::restore_flag_runs(const std::vector<std::pair<CellIndex, int>> &runs) {
+  refill(flag_runs_, runs, [this](const CellIndex &c) { return cell_in_box(c); });
 }
 
 void ZoneOracle::update(const OracleInput &in, const std::function<double(const double *)> &wall_distance) {
@@ -425,6 +448,7 @@ void ZoneOracle::label_cells() {
   });
   const double lo = params_.depth - params_.half_thickness, hi = params_.depth + params_.half_thickness;
   std::unordered_map<CellIndex, Zone, CellIndexHash> next, by_distance;
+  std::unordered_map<CellIndex, int, CellIndexHash> runs;
   next.reserve(cells.size());
   if (shear) by_distance.reserve(cells.size());
   for (const auto &kv : cells) {
@@ -437,11 +461,20 @@ void ZoneOracle::label_cells() {
       return old != labels_.end() && to != Zone::hybrid && old->second != Zone::hybrid && old->second != to ? Zone::hybrid : to;
     };
     if (shear) by_distance.emplace(kv.first, via_hybrid(z));
-    if (shear && (e.xi_max > params_.shear_threshold ||
+    // A band persists; a slip of the layer is flagged for a few updates only, and converting cells during
+    // it keeps it going (validation (d)). So a cell goes discrete after shear_persist flags in a row.
+    int run = 0;
+    if (shear && e.xi_max > params_.shear_threshold) {
+      auto before = flag_runs_.find(kv.first);
+      run = (before == flag_runs_.end() ? 0 : before->second) + 1;
+      runs.emplace(kv.first, std::min(run, params_.shear_persist));
+    }
+    if (shear && (run >= params_.shear_persist ||
                   (was_discrete && e.xi_max > params_.shear_release * params_.shear_threshold)))
       z = Zone::discrete;
     next.emplace(kv.first, via_hybrid(z));
   }
+  flag_runs_.swap(runs);
   shear_promoted_owned_ = 0;
   if (!shear) {
     labels_.swap(next);

@@ -64,6 +64,7 @@ mpm::OracleParams params(double depth, double half) {
   p.phi_threshold = 0.3;
   p.depth = depth;
   p.half_thickness = half;
+  p.shear_persist = 1;  // oracle 2's tests look at what one update flags; AFlagMustPersist... tests more
   return p;
 }
 
@@ -378,6 +379,66 @@ TEST(ZoneOracle, OracleTwoGivesItsDiscreteCellsAHybridRim) {
   EXPECT_EQ(flagged->owned_shear_promoted(), 64);
   EXPECT_EQ(flagged->owned_counts()[0] - probe->owned_counts()[0], 32);
   EXPECT_EQ(flagged->owned_counts()[1] - probe->owned_counts()[1], 32);
+}
+
+// shear_persist N: a cell goes discrete only after N updates in a row with xi above the threshold (a band
+// persists, a slip does not); one update without a flag starts the count again. The count is in a
+// restart file: an oracle that restores it goes on counting, one that does not starts from zero.
+TEST(ZoneOracle, AFlagMustPersistBeforeACellGoesDiscrete) {
+  const double z0 = 0.24, b = 4 * kD, U = 0.5, top = 0.48;
+  Elements band, still;
+  band.lattice(0.16, 0.16, top, [](double, double, double) { return true; },
+               [&](double z) { return U * std::tanh((z - z0) / b); });
+  still.lattice(0.16, 0.16, top, [](double, double, double) { return true; });
+  auto in_band = band.input(), in_still = still.input();
+  mpm::OracleParams p = params(0.04, 0.01);
+  p.shear_threshold = 0.22;  // the two layers at the band's centre (as in the rim test)
+  p.grain_length = kD;
+  p.rate_floor = 0.1;
+  p.shear_persist = 3;
+  const double centre[3] = {0.05, 0.09, 5.5 * kH};
+  using Z = mpm::Zone;
+  auto labels_over = [&](mpm::ZoneOracle &o, const std::vector<const mpm::OracleInput *> &updates) {
+    std::vector<Z> out;
+    for (const mpm::OracleInput *in : updates) {
+      o.update(*in);
+      out.push_back(o.label_at(centre));
+    }
+    return out;
+  };
+  mpm::ZoneOracle steady(p, column_box(0.56));
+  // flags 1 and 2: still continuum; the third sends it discrete, through hybrid
+  EXPECT_EQ(labels_over(steady, {&in_band, &in_band, &in_band, &in_band}),
+            (std::vector<Z>{Z::continuum, Z::continuum, Z::hybrid, Z::discrete}));
+  mpm::ZoneOracle slips(p, column_box(0.56));
+  EXPECT_EQ(labels_over(slips, {&in_band, &in_band, &in_still, &in_band, &in_band}),
+            (std::vector<Z>{Z::continuum, Z::continuum, Z::continuum, Z::continuum, Z::continuum}));
+  EXPECT_EQ(slips.owned_shear_promoted(), 0);
+  mpm::OracleParams once = p;
+  once.shear_persist = 1;
+  mpm::ZoneOracle at_once(once, column_box(0.56));
+  at_once.update(in_band);
+  EXPECT_EQ(at_once.label_at(centre), Z::discrete);  // no earlier label: straight to discrete
+
+  mpm::ZoneOracle writer(p, column_box(0.56));
+  labels_over(writer, {&in_band, &in_band});
+  const auto labels = writer.owned_labels();
+  const auto runs = writer.owned_flag_runs();
+  EXPECT_EQ(runs.size(), 32u);  // two layers of 16 cells, flagged twice
+  for (const auto &kv : runs) EXPECT_EQ(kv.second, 2);
+  mpm::ZoneOracle reader(p, column_box(0.56)), forgetful(p, column_box(0.56));
+  reader.restore_labels(labels);
+  reader.restore_flag_runs(runs);
+  forgetful.restore_labels(labels);
+  reader.update(in_band);
+  forgetful.update(in_band);
+  writer.update(in_band);
+  EXPECT_EQ(reader.label_at(centre), Z::hybrid);
+  EXPECT_EQ(writer.label_at(centre), Z::hybrid);
+  EXPECT_EQ(forgetful.label_at(centre), Z::continuum);
+  mpm::OracleParams bad = p;
+  bad.shear_persist = 0;
+  EXPECT_THROW(bad.validate(), mpm::ParameterError);
 }
 
 // A flagged band that widens (b -> 1.4 b) lowers xi below the threshold but above shear_release x it:

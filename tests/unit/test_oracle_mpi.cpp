@@ -59,6 +59,7 @@ Labels run(MPI_Comm comm, const int procgrid[3]) {
   p.depth = 0.04;
   p.half_thickness = 0.01;
   p.shear_threshold = 0.3;  // the band centre (xi 0.54) only
+  p.shear_persist = 1;      // flagged cells discrete at once, so that their hybrid rim crosses the ranks too
   p.grain_length = kD;
   p.rate_floor = 0.1;
   mpm::ZoneOracle oracle(p, dec);

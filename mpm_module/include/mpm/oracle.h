@@ -22,7 +22,8 @@
 /// dimensionless, ell the grain diameter, <gdot> the mean rate of the dense material (all ranks). A cell
 /// with xi > shear_threshold at any dense node is discrete, and a discrete cell stays so while xi at any
 /// of its dense nodes exceeds shear_release x shear_threshold (velocity noise and the compaction of new
-/// grains must not flip cells each period: every flip is a conversion). Every cell that would be continuum
+/// grains must not flip cells each period: every flip is a conversion). With shear_persist N a cell goes
+/// discrete only after N updates in a row above the threshold: a band persists, a slip does not. Every cell that would be continuum
 /// next to a discrete cell (26 neighbours) is then hybrid: the distance's labels are graded, a flagged
 /// cell need not be, and grains must meet the continuum through coupled twins. Why this form: normalized by the local rate
 /// (method.md's first suggestion) or by any peak within a fixed reach, the number does not decay in a
@@ -59,6 +60,7 @@ struct OracleParams {
   double half_thickness = 0.0;   ///< delta [m]; 0 < delta < L
   double shear_threshold = 0.0;  ///< xi above which a cell goes discrete; 0 switches oracle 2 off
   double shear_release = 0.5;    ///< a discrete cell stays discrete while xi > shear_release x shear_threshold
+  int shear_persist = 4;         ///< updates in a row with xi > shear_threshold before a cell goes discrete
   double grain_length = 0.0;     ///< ell [m]
   double rate_floor = 0.0;       ///< gdot_floor [1/s]
   bool walls_discrete = false;   ///< grains along walls (else the continuum meets the walls)
@@ -123,6 +125,10 @@ class ZoneOracle {
   /// Labels of an earlier update (from a restart file, any rank's cells): the next update applies the
   /// hysteresis to them. Keeps the cells wholly within this rank's box; call after set_decomposition.
   void restore_labels(const std::vector<std::pair<CellIndex, Zone>> &labels);
+  /// Cells of this rank (as owned_counts) flagged by oracle 2 at the last updates in a row, and how many
+  /// (shear_persist counts them), for a restart file; restore_flag_runs as restore_labels.
+  std::vector<std::pair<CellIndex, int>> owned_flag_runs() const;
+  void restore_flag_runs(const std::vector<std::pair<CellIndex, int>> &runs);
 
  private:
   void bin(const OracleInput &in);
@@ -143,6 +149,7 @@ class ZoneOracle {
   SparseGrid grid_;
   GridExchange exchange_;
   std::unordered_map<CellIndex, Zone, CellIndexHash> labels_;
+  std::unordered_map<CellIndex, int, CellIndexHash> flag_runs_;  ///< updates in a row with xi > threshold
 };
 
 }  // namespace mpm
