@@ -1543,14 +1543,17 @@ constexpr double kRestartVersion = 4;
 
 void FixHybridCoupling::write_restart(FILE *fp) {
   // Every rank's oracle labels and flag counts, gathered where the file is written.
+  auto records = [](const auto &cells) {  // i j k value of each cell
+    std::vector<double> out;
+    for (const auto &kv : cells)
+      out.insert(out.end(), {static_cast<double>(kv.first.i), static_cast<double>(kv.first.j),
+                             static_cast<double>(kv.first.k), static_cast<double>(static_cast<int>(kv.second))});
+    return out;
+  };
   std::vector<double> labels, runs;
   if (oracle_) {
-    for (const auto &kv : oracle_->owned_labels())
-      labels.insert(labels.end(), {static_cast<double>(kv.first.i), static_cast<double>(kv.first.j),
-                                   static_cast<double>(kv.first.k), static_cast<double>(static_cast<int>(kv.second))});
-    for (const auto &kv : oracle_->owned_flag_runs())
-      runs.insert(runs.end(), {static_cast<double>(kv.first.i), static_cast<double>(kv.first.j),
-                               static_cast<double>(kv.first.k), static_cast<double>(kv.second)});
+    labels = records(oracle_->owned_labels());
+    runs = records(oracle_->owned_flag_runs());
   }
   const std::vector<double> all_labels = gather_doubles(world, labels, false);
   const std::vector<double> all_runs = gather_doubles(world, runs, false);

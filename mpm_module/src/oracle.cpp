@@ -447,10 +447,10 @@ void ZoneOracle::label_cells() {
     if (shear && s[kPhi] >= phiT) e.xi_max = std::max(e.xi_max, s[kXi]);
   });
   const double lo = params_.depth - params_.half_thickness, hi = params_.depth + params_.half_thickness;
-  std::unordered_map<CellIndex, Zone, CellIndexHash> next, by_distance;
+  std::unordered_map<CellIndex, Zone, CellIndexHash> next;
   std::unordered_map<CellIndex, int, CellIndexHash> runs;
   next.reserve(cells.size());
-  if (shear) by_distance.reserve(cells.size());
+  shear_promoted_owned_ = 0;
   for (const auto &kv : cells) {
     Extent e = kv.second;
     if (e.nodes < r * r * r) e.dmin = 0.0;  // missing nodes are dilute
@@ -460,7 +460,7 @@ void ZoneOracle::label_cells() {
     auto via_hybrid = [&](Zone to) {  // no switch between discrete and continuum in one update
       return old != labels_.end() && to != Zone::hybrid && old->second != Zone::hybrid && old->second != to ? Zone::hybrid : to;
     };
-    if (shear) by_distance.emplace(kv.first, via_hybrid(z));
+    const Zone by_distance = via_hybrid(z);
     // A band persists; a slip of the layer is flagged for a few updates only, and converting cells during
     // it keeps it going (validation (d)). So a cell goes discrete after shear_persist flags in a row.
     int run = 0;
@@ -472,10 +472,11 @@ void ZoneOracle::label_cells() {
     if (shear && (run >= params_.shear_persist ||
                   (was_discrete && e.xi_max > params_.shear_release * params_.shear_threshold)))
       z = Zone::discrete;
-    next.emplace(kv.first, via_hybrid(z));
+    z = via_hybrid(z);
+    if (z != by_distance && cell_centre_owned(kv.first)) ++shear_promoted_owned_;
+    next.emplace(kv.first, z);
   }
   flag_runs_.swap(runs);
-  shear_promoted_owned_ = 0;
   if (!shear) {
     labels_.swap(next);
     return;
@@ -484,7 +485,9 @@ void ZoneOracle::label_cells() {
   // continuum, where grains and continuum would meet uncoupled (grains fall into the continuum and it
   // flows into them). So every continuum cell next to a discrete one (26 neighbours) is hybrid, and
   // conversion gives it twins. Decided on the labels before this pass, so one pass, and the same on
-  // every rank: the ghost layer holds the neighbours of every cell a rank queries.
+  // every rank: the ghost layer holds the neighbours of every cell a rank queries. A cell still continuum
+  // here was continuum by the distance alone (a flag only raises a label), so each rim cell is one more
+  // that oracle 2 changed.
   std::vector<CellIndex> rim;
   for (const auto &kv : next) {
     if (kv.second != Zone::continuum) continue;
@@ -499,9 +502,10 @@ void ZoneOracle::label_cells() {
         }
     if (touches) rim.push_back(c);
   }
-  for (const CellIndex &c : rim) next[c] = Zone::hybrid;
-  for (const auto &kv : next)
-    if (kv.second != by_distance[kv.first] && cell_centre_owned(kv.first)) ++shear_promoted_owned_;
+  for (const CellIndex &c : rim) {
+    next[c] = Zone::hybrid;
+    if (cell_centre_owned(c)) ++shear_promoted_owned_;
+  }
   labels_.swap(next);
 }
 
