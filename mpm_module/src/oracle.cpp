@@ -51,6 +51,7 @@ void OracleParams::validate() const {
     if (!(rate_floor > 0.0) || !std::isfinite(rate_floor)) throw ParameterError("shear floor", rate_floor, "(0, inf) 1/s");
     if (!(shear_release > 0.0 && shear_release <= 1.0)) throw ParameterError("shear release", shear_release, "(0, 1]");
   }
+  if (!(shear_reach >= 0.0) || !std::isfinite(shear_reach)) throw ParameterError("shear reach", shear_reach, "[0, inf) m");
   if (shear_persist < 1) throw ParameterError("shear persist", shear_persist, "[1, inf) updates");
 }
 
@@ -64,9 +65,16 @@ double level_set_spacing_of(const OracleParams &p) {
 int point_reach(const OracleParams &p) { return (p.refine + 1) / 2; }
 // Oracle 2 gives discrete cells a hybrid rim, which needs the labels of the cells next to those a rank
 // queries: one more MPM cell of ghost nodes (and one node for an atom just outside its subdomain).
-int ghost_width(const OracleParams &p, int window_nodes) {
-  const bool rim = p.grain_length > 0.0 && p.rate_floor > 0.0;  // oracle 2 set up, whatever its threshold now
-  return std::max({window_nodes + 1, point_reach(p) + 1, p.refine, rim ? 2 * p.refine + 1 : 0});
+// Oracle 2's differences span a fixed length, not one level-set cell: a second difference over one cell
+// picks up more of the grains' velocity noise the finer the grid (the noise in xi grows like 1/hl^2
+// and more), so one threshold would flag a flowing layer on a fine grid that it leaves alone on a coarse one.
+int reach_nodes(const OracleParams &p, double hl) {
+  const double reach = p.shear_reach > 0.0 ? p.shear_reach : 2.0 * p.grain_length;
+  return std::max(1, static_cast<int>(std::lround(reach / hl)));
+}
+int ghost_width(const OracleParams &p, int window_nodes, int reach) {
+  const bool shear = p.grain_length > 0.0 && p.rate_floor > 0.0;  // oracle 2 set up, whatever its threshold now
+  return std::max({window_nodes + 1, point_reach(p) + 1, p.refine, shear ? std::max(2 * p.refine + 1, reach) : 0});
 }
 int half_window(const OracleParams &p, double hl) {
   // (2m + 1) hl closest to the requested side
@@ -80,7 +88,8 @@ ZoneOracle::ZoneOracle(const OracleParams &params, const Decomposition &dec)
       hl_(level_set_spacing_of(params)),
       ls_origin_{params.origin[0] + 0.5 * hl_, params.origin[1] + 0.5 * hl_, params.origin[2] + 0.5 * hl_},
       window_nodes_(half_window(params, hl_)),
-      grid_(ls_origin_, hl_, ghost_width(params, window_nodes_)),
+      reach_nodes_(reach_nodes(params, hl_)),
+      grid_(ls_origin_, hl_, ghost_width(params, window_nodes_, reach_nodes_)),
       exchange_(dec) {
   grid_.set_subdomain(dec);
 }
@@ -270,20 +279,21 @@ void ZoneOracle::strain_rate_and_localization() {
     double *s = node_slots(n);
     s[kRate] = 0.0;
     if (s[kPhi] < phiT) return;
-    double L[3][3];  // L[a][b] = dv_a / dx_b
+    double L[3][3];  // L[a][b] = dv_a / dx_b, over up to reach_nodes_ cells each way while the material is dense
     for (int b = 0; b < 3; ++b) {
-      int up[3] = {i, j, k}, dn[3] = {i, j, k};
-      ++up[b];
-      --dn[b];
-      const GridNode *nu = grid_.find(up[0], up[1], up[2]), *nd = grid_.find(dn[0], dn[1], dn[2]);
-      const double *vu = dense(nu) ? node_slots(*nu) + kVelocity : nullptr;
-      const double *vd = dense(nd) ? node_slots(*nd) + kVelocity : nullptr;
-      for (int a = 0; a < 3; ++a) {
-        if (vu && vd) L[a][b] = (vu[a] - vd[a]) / (2.0 * hl_);
-        else if (vu) L[a][b] = (vu[a] - s[kVelocity + a]) / hl_;
-        else if (vd) L[a][b] = (s[kVelocity + a] - vd[a]) / hl_;
-        else L[a][b] = 0.0;
-      }
+      const double *v_side[2] = {s + kVelocity, s + kVelocity};
+      int steps[2] = {0, 0};
+      for (int side = 0; side < 2; ++side)
+        for (int q = 1; q <= reach_nodes_; ++q) {
+          int at[3] = {i, j, k};
+          at[b] += side == 0 ? q : -q;
+          const GridNode *nb = grid_.find(at[0], at[1], at[2]);
+          if (!dense(nb)) break;
+          v_side[side] = node_slots(*nb) + kVelocity;
+          steps[side] = q;
+        }
+      const int span = steps[0] + steps[1];
+      for (int a = 0; a < 3; ++a) L[a][b] = span > 0 ? (v_side[0][a] - v_side[1][a]) / (span * hl_) : 0.0;
     }
     double D[3][3], tr = L[0][0] + L[1][1] + L[2][2], dd = 0.0;
     for (int a = 0; a < 3; ++a)
@@ -313,15 +323,20 @@ void ZoneOracle::strain_rate_and_localization() {
     s[kXi] = 0.0;
     if (s[kPhi] < phiT) return;
     double lap = 0.0;
+    const int r = reach_nodes_;
     for (int b = 0; b < 3; ++b)
       for (int side = -1; side <= 1; side += 2) {
-        int q[3] = {i, j, k};
-        q[b] += side;
-        const GridNode *nb = grid_.find(q[0], q[1], q[2]);
+        const GridNode *far = nullptr;
+        for (int q = 1; q <= r; ++q) {
+          int at[3] = {i, j, k};
+          at[b] += side * q;
+          far = grid_.find(at[0], at[1], at[2]);
+          if (!dense(far)) break;
+        }
         // mirrored across the free surface: the rate's drop there is not a band edge
-        lap += (dense(nb) ? node_slots(*nb)[kRate] : s[kRate]) - s[kRate];
+        if (dense(far)) lap += node_slots(*far)[kRate] - s[kRate];
       }
-    lap /= hl_ * hl_;
+    lap /= (r * hl_) * (r * hl_);
     s[kXi] = ell2 * std::abs(lap) / std::max(mean_rate, params_.rate_floor);
   });
   exchange_.forward_copy_slots(grid_, kXi, 1);

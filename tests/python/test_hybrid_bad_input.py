@@ -89,6 +89,12 @@ CASES = {
     "oracle_persist_without_shear": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
                                      "0.01 window 0.006 shear_persist 3",
                                      ["fix hyb", "keyword 'shear_persist' needs keyword 'shear' above 0"]),
+    "oracle_reach_zero": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
+                          "0.01 window 0.006 shear 0.1 shear_floor 1 shear_length 0.003 shear_reach 0",
+                          ["fix hyb", "keyword 'shear_reach' value '0' is outside"]),
+    "oracle_reach_without_shear": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
+                                   "0.01 window 0.006 shear_reach 0.006",
+                                   ["fix hyb", "keyword 'shear_reach' needs keyword 'shear' above 0"]),
     "oracle_release_without_shear": ("pin band hybrid", "pin band hybrid oracle distance depth 0.03 half_thickness "
                                      "0.01 window 0.006 shear_release 0.5",
                                      ["fix hyb", "keyword 'shear_release' needs keyword 'shear' above 0"]),

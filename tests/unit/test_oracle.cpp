@@ -441,6 +441,87 @@ TEST(ZoneOracle, AFlagMustPersistBeforeACellGoesDiscrete) {
   EXPECT_THROW(bad.validate(), mpm::ParameterError);
 }
 
+// The grains' velocity noise must not read as localization on a fine grid: oracle 2 differences over a
+// fixed length (shear_reach, by default 2 ell), whatever the level-set spacing. Uniform shear with a
+// random velocity per grain, on cells of 4 d (hl = 2 d, reach one node) and of 2 d (hl = d, reach two),
+// and the same window (rounded to 3 and 7 level-set cells: 0.06 and 0.07 m).
+TEST(ZoneOracle, LocalizationSpansAFixedLengthOnAnyGrid) {
+  const double z0 = 0.16, A = 0.05;
+  std::uint32_t state = 2463534242u;  // xorshift32: the same noise on every platform
+  auto noise = [&]() {
+    state ^= state << 13;
+    state ^= state >> 17;
+    state ^= state << 5;
+    return A * (2.0 * (state / 4294967296.0) - 1.0);
+  };
+  Elements e;
+  e.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; });
+  for (std::size_t g = 0; g < e.m.size(); ++g) {
+    e.v[3 * g] = 0.5 * (e.x[3 * g + 2] - z0) + noise();  // gdot 0.25 1/s; noise up to 0.05 m/s per grain
+    e.v[3 * g + 1] = noise();
+    e.v[3 * g + 2] = noise();
+  }
+  auto in = e.input();
+  auto updated = [&](double h, double reach, const mpm::OracleInput &elements) {
+    mpm::OracleParams p = params(0.04, 0.01);
+    p.h = h;
+    p.window = 0.06;
+    p.shear_threshold = 1.0;
+    p.grain_length = kD;
+    p.rate_floor = 0.1;
+    p.shear_reach = reach;
+    auto o = std::make_unique<mpm::ZoneOracle>(p, column_box());
+    o->update(elements);
+    return o;
+  };
+  auto mean_xi = [&](double h, double reach) {
+    auto o = updated(h, reach, in);
+    double sum = 0.0;
+    int n = 0;
+    for (double z = 0.065; z < 0.26; z += 0.01)  // the interior, clear of the bottom and the surface
+      for (double x = 0.005; x < 0.16; x += 0.01)
+        for (double y = 0.005; y < 0.16; y += 0.01) {
+          const double at[3] = {x, y, z};
+          double dist, phi, xi;
+          EXPECT_TRUE(o->sample(at, dist, phi, xi));
+          sum += xi;
+          ++n;
+        }
+    return sum / n;
+  };
+  const double coarse = mean_xi(kH, 0.0), fine = mean_xi(0.5 * kH, 0.0), fine_one_cell = mean_xi(0.5 * kH, 0.01);
+  std::printf("noise xi: %.4f on cells of 4 d, %.4f on 2 d (reach 2 d), %.4f on 2 d (reach d)\n", coarse, fine,
+              fine_one_cell);
+  // At a fixed reach the finer grid reads no more noise: its window holds 343 grains against 216 (x 0.79
+  // in the velocity's noise). Over one cell (half the length) the second difference reads several times more.
+  EXPECT_GT(coarse, 0.0);
+  EXPECT_LT(fine, coarse);
+  EXPECT_GT(fine_one_cell, 2.0 * coarse);
+
+  // A band (half width 4 d) reads about the same on both grids at the fixed reach.
+  Elements band;
+  band.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; },
+               [&](double z) { return 0.5 * std::tanh((z - z0) / (4 * kD)); });
+  auto band_in = band.input();
+  auto peak_xi = [&](double h) {
+    auto o = updated(h, 0.0, band_in);
+    double peak = 0.0;
+    for (double z = z0 - 0.03; z < z0 + 0.03; z += 0.005) {
+      const double at[3] = {0.05, 0.05, z};
+      double dist, phi, xi;
+      EXPECT_TRUE(o->sample(at, dist, phi, xi));
+      peak = std::max(peak, xi);
+    }
+    return peak;
+  };
+  const double band_coarse = peak_xi(kH), band_fine = peak_xi(0.5 * kH);
+  std::printf("band xi peak: %.4f on cells of 4 d, %.4f on 2 d\n", band_coarse, band_fine);
+  EXPECT_NEAR(band_fine, band_coarse, 0.2 * band_coarse);  // the fine window is 17 % wider: a flatter peak
+  mpm::OracleParams bad = params(0.04, 0.01);
+  bad.shear_reach = -0.01;
+  EXPECT_THROW(bad.validate(), mpm::ParameterError);
+}
+
 // A flagged band that widens (b -> 1.4 b) lowers xi below the threshold but above shear_release x it:
 // with the release threshold its cells stay discrete; without (release 1) they leave, through hybrid.
 TEST(ZoneOracle, FlaggedCellsStayDiscreteAboveTheReleaseThreshold) {

@@ -48,7 +48,7 @@ Scene make_scene(double top, const double *lo, const double *hi) {
 
 using Labels = std::map<std::tuple<long, long, long>, int>;
 
-Labels run(MPI_Comm comm, const int procgrid[3]) {
+Labels run(MPI_Comm comm, const int procgrid[3], double reach, double threshold, long &promoted) {
   const double lo[3] = {0, 0, 0}, hi[3] = {0.32, 0.16, 0.4};
   const bool per[3] = {false, true, false};
   const mpm::Decomposition dec = mpm::make_brick_decomposition(comm, lo, hi, per, procgrid);
@@ -58,10 +58,11 @@ Labels run(MPI_Comm comm, const int procgrid[3]) {
   p.window = 0.03;  // rounds to 3 level-set cells: a 27-node window
   p.depth = 0.04;
   p.half_thickness = 0.01;
-  p.shear_threshold = 0.3;  // the band centre (xi 0.54) only
+  p.shear_threshold = threshold;
   p.shear_persist = 1;      // flagged cells discrete at once, so that their hybrid rim crosses the ranks too
   p.grain_length = kD;
   p.rate_floor = 0.1;
+  p.shear_reach = reach;
   mpm::ZoneOracle oracle(p, dec);
   for (double top : {0.39, 0.35}) {
     Scene s = make_scene(top, dec.sublo, dec.subhi);
@@ -78,6 +79,8 @@ Labels run(MPI_Comm comm, const int procgrid[3]) {
     }
     if (owned) local.insert(local.end(), {c[0], c[1], c[2], static_cast<long>(kv.second)});
   }
+  const long mine = oracle.owned_shear_promoted();
+  MPI_Allreduce(&mine, &promoted, 1, MPI_LONG, MPI_SUM, comm);
   const std::vector<long> all = test_fixtures::gather_to_root(comm, local);
   Labels out;
   for (std::size_t k = 0; k < all.size(); k += 4) out[std::make_tuple(all[k], all[k + 1], all[k + 2])] = int(all[k + 3]);
@@ -90,26 +93,35 @@ TEST(ZoneOracleMpi, LabelsDoNotDependOnTheRankCount) {
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   int grid[3] = {size, 1, 1};
   if (size == 4) grid[0] = 2, grid[2] = 2;
-  const Labels dist = run(MPI_COMM_WORLD, grid);
-  if (rank != 0) return;
-  const int serial[3] = {1, 1, 1};
-  const Labels ref = run(MPI_COMM_SELF, serial);
-  // A cell without a label is discrete (label() of a cell no block reached): compare with that default,
-  // over the cells either run labelled.
-  auto label = [](const Labels &l, const Labels::key_type &c) {
-    auto it = l.find(c);
-    return it == l.end() ? 0 : it->second;
-  };
-  int kinds[3] = {0, 0, 0}, differ = 0;
-  for (const auto &kv : ref) {
-    ++kinds[kv.second];
-    differ += label(dist, kv.first) != kv.second;
+  // oracle 2's differences over one level-set cell (the default 2 ell) and over two: the wider reach
+  // needs ghost nodes two deep
+  const double reaches[2] = {0.0, 0.04}, thresholds[2] = {0.3, 0.1};  // the band centre only (xi 0.54 at reach 0)
+  for (int r = 0; r < 2; ++r) {
+    const double reach = reaches[r];
+    long promoted_dist = 0, promoted_ref = 0;
+    const Labels dist = run(MPI_COMM_WORLD, grid, reach, thresholds[r], promoted_dist);
+    if (rank != 0) continue;
+    const int serial[3] = {1, 1, 1};
+    const Labels ref = run(MPI_COMM_SELF, serial, reach, thresholds[r], promoted_ref);
+    // A cell without a label is discrete (label() of a cell no block reached): compare with that default,
+    // over the cells either run labelled.
+    auto label = [](const Labels &l, const Labels::key_type &c) {
+      auto it = l.find(c);
+      return it == l.end() ? 0 : it->second;
+    };
+    int kinds[3] = {0, 0, 0}, differ = 0;
+    for (const auto &kv : ref) {
+      ++kinds[kv.second];
+      differ += label(dist, kv.first) != kv.second;
+    }
+    for (const auto &kv : dist) differ += label(ref, kv.first) != kv.second;
+    std::printf("np %d, reach %.2f: %zu cells (%d discrete, %d hybrid, %d continuum; %ld by oracle 2), %d differ\n",
+                size, reach, ref.size(), kinds[0], kinds[1], kinds[2], promoted_ref, differ);
+    EXPECT_EQ(differ, 0);  // every value is computed by one owner from identical data: exact
+    EXPECT_EQ(promoted_dist, promoted_ref);
+    EXPECT_GT(promoted_ref, 0);  // the band crosses the ranks: oracle 2 must have something to agree on
+    for (int k = 0; k < 3; ++k) EXPECT_GT(kinds[k], 5) << "label " << k;
   }
-  for (const auto &kv : dist) differ += label(ref, kv.first) != kv.second;
-  std::printf("np %d: %zu cells (%d discrete, %d hybrid, %d continuum), %d differ\n", size, ref.size(), kinds[0],
-              kinds[1], kinds[2], differ);
-  EXPECT_EQ(differ, 0);  // every value is computed by one owner from identical data: exact
-  for (int k = 0; k < 3; ++k) EXPECT_GT(kinds[k], 5) << "label " << k;
 }
 
 }  // namespace

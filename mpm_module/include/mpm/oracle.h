@@ -17,7 +17,9 @@
 ///   4. a cell never goes straight between discrete and continuum: it spends one update as hybrid.
 /// Oracle 2, shear localization. With the window-averaged velocity v of all elements, strain rate
 /// gdot = sqrt(D':D'/2) from central differences, and its Laplacian (dilute neighbours mirrored, so
-/// the free surface is not an edge), the localization number is
+/// the free surface is not an edge), both over a fixed reach r (shear_reach, by default 2 ell, in whole
+/// level-set cells: over one cell the velocity noise in xi grows as the grid is refined, and one threshold
+/// would flag a flowing layer on a fine grid that it leaves alone on a coarse one), the localization number is
 ///   xi = ell^2 |lap gdot| / max(<gdot>, gdot_floor),
 /// dimensionless, ell the grain diameter, <gdot> the mean rate of the dense material (all ranks). A cell
 /// with xi > shear_threshold at any dense node is discrete, and a discrete cell stays so while xi at any
@@ -64,6 +66,7 @@ struct OracleParams {
   int shear_persist = 4;         ///< updates in a row with xi > shear_threshold before a cell goes discrete
   double grain_length = 0.0;     ///< ell [m]
   double rate_floor = 0.0;       ///< gdot_floor [1/s]
+  double shear_reach = 0.0;      ///< spacing r of oracle 2's differences [m], whole level-set cells (>= 1); 0 = 2 ell
   bool walls_discrete = false;   ///< grains along walls (else the continuum meets the walls)
   void validate() const;         ///< throws ParameterError naming the parameter
 };
@@ -145,6 +148,7 @@ class ZoneOracle {
   double hl_;
   double ls_origin_[3];
   int window_nodes_;  ///< half width m of the (2m+1)^3 window
+  int reach_nodes_;   ///< oracle 2's difference spacing in level-set cells
   double mean_rate_ = 0.0;
   long shear_promoted_owned_ = 0;
   SparseGrid grid_;
