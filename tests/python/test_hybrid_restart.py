@@ -45,6 +45,18 @@ def test_a_run_from_a_restart_file_continues_the_hybrid_run(workdir):
     assert max(held) > 0 and held[-1] == 0, held
     for key in ("discrete", "twins", "points", "held"):
         assert cont[key] == ref[key], (key, cont[key], ref[key])
+    # Oracle 2's flag counts. Updates run at the conversions (steps 12001, 12501 before the file; 13001,
+    # 13501, ... after it; thermo shows each at the next multiple of 500). Every dense cell is flagged at
+    # every update, so with shear_persist 4 the labels change at the fourth (thermo 14000). Had the file
+    # lost the counts, the continuation would count from zero at 13001 and change them at 14501 (thermo
+    # 15000). Measured with restore_flag_runs disabled: the 14000 rows differ (80 48 0 84 against
+    # 63 17 48 35), and this assertion fails.
+    def oracle_rows(out):
+        return {r["Step"]: (r["hst[25]"], r["hst[26]"], r["hst[27]"], r["hst[32]"])
+                for r in thermo_table(out) if "hst[32]" in r and r["Step"] >= 13500}
+    ref_rows, cont_rows = oracle_rows(ref_out), oracle_rows(cont_out)
+    assert ref_rows[14000] != ref_rows[13500], ref_rows
+    assert cont_rows == ref_rows, (cont_rows, ref_rows)
     assert abs(cont["mass"] - ref["mass"]) <= 1e-12 * ref["mass"]
     # the same atoms (tags of the grains made after the restart included), of the same types and masses
     assert cont_atoms.shape == ref_atoms.shape
