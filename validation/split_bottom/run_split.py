@@ -1,0 +1,178 @@
+#!/usr/bin/python3
+"""Validation (d), a band inside the bulk: the linear split-bottom cell, hybrid against plain DEM.
+
+input_scripts/split_bottom/split_bottom.in: a layer of about 16 d (d = 3 mm, the silo's grains and
+contacts) on a bottom of touching grains, periodic 12 d x 80 d, under gravity, free surface on top. The
+strip Ly/4 <= y < 3 Ly/4 of the bottom moves at 0.05 m/s along x; from each split a band rises through
+the layer (Fenistein & van Hecke 2003: an error-function profile that widens upwards). The distance
+oracle gives the bulk to the continuum, so the bands cross it. Arms, all np 2, the same insertion seed:
+  dem            plain DEM on stock liggghts;
+  hyb1_hXmm      liggghts-hybrid, distance oracle only (depth 4 d, half band 1 d, window 6 d);
+  hyb2_hXmm_xiT  the same with oracle 2 (threshold T, floor 0.05 1/s, ell = d, shear_persist 4);
+with cells of X mm.
+Measured from profile dumps over the last 0.5 s of 1 s of shear, in horizontal slices of 2 d: the
+mass-weighted vx of grains and material points against u = |y - Ly/2| (both bands folded onto one),
+fitted by v / v_split = (1 - erf((u - u_c) / w)) / 2. w is the band's width (for this profile the rate
+falls to 1/e of its peak at u_c +- w), u_c its centre (the splits lie at u = Ly/4 = 20 d). Target
+as for (d): the hybrid's width within +-2 d of DEM at every slice.
+Writes results/validation/split_bottom/split.json, a copy without raw profiles in
+validation/split_bottom/, and validation/split_bottom/split.png.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "python"))
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from liggghts_hybrid.runs import run_deck  # noqa: E402
+
+DECK = REPO / "input_scripts" / "split_bottom" / "split_bottom.in"
+D = 0.003
+BOTTOM_TYPE = 2
+SLICE = 2 * D
+UBIN = 0.5 * D
+erf = np.vectorize(math.erf)
+
+
+def fit_band(u: np.ndarray, v: np.ndarray) -> tuple[float, float, float]:
+    """Least squares of (1 - erf((u - uc) / w)) / 2 against v: a grid over (uc, w), then a finer one."""
+    best = (np.inf, 0.0, 0.0)
+    uc_lo, uc_hi, w_lo, w_hi = u.min(), u.max(), 0.2 * D, 20 * D
+    for _ in range(4):
+        for uc in np.linspace(uc_lo, uc_hi, 41):
+            for w in np.geomspace(w_lo, w_hi, 41):
+                r = float(np.sum((0.5 * (1.0 - erf((u - uc) / w)) - v) ** 2))
+                if r < best[0]:
+                    best = (r, uc, w)
+        _, uc, w = best
+        du, fw = (uc_hi - uc_lo) / 8, (w_hi / w_lo) ** (1 / 8)
+        uc_lo, uc_hi, w_lo, w_hi = uc - du, uc + du, w / fw, w * fw
+    rms = math.sqrt(best[0] / len(u))
+    return best[1], best[2], rms
+
+
+def profile(workdir: Path, summary: dict) -> dict:
+    files = sorted(workdir.glob("profile.*.txt"), key=lambda p: int(p.name.split(".")[1]))[1:]
+    if not files:
+        raise RuntimeError(f"{workdir}: no profile dumps")
+    Ly, vs, height = summary["Ly"], summary["vsplit"], summary["height"]
+    cols = []
+    for f in files:
+        a = np.loadtxt(f, skiprows=9, ndmin=2)
+        keep = a[:, 1] != BOTTOM_TYPE
+        cols.append(a[keep])
+    a = np.concatenate(cols)
+    y, z, vx, m = a[:, 2], a[:, 3], a[:, 4], a[:, 5]
+    role = a[:, 6] if a.shape[1] > 6 else np.zeros(len(a))
+    u = np.abs(y - 0.5 * Ly)
+    uedges = np.arange(0.0, 0.5 * Ly + UBIN, UBIN)
+    uc_mid = 0.5 * (uedges[1:] + uedges[:-1])
+    slices = []
+    z0 = D  # the bottom grains' tops
+    for k in range(int((height - 2 * D) // SLICE)):
+        lo, hi = z0 + k * SLICE, z0 + (k + 1) * SLICE
+        s = (z >= lo) & (z < hi)
+        M, _ = np.histogram(u[s], uedges, weights=m[s])
+        P, _ = np.histogram(u[s], uedges, weights=m[s] * vx[s])
+        Md, _ = np.histogram(u[s & (role == 0)], uedges, weights=m[s & (role == 0)])
+        ok = M > 0
+        v = P[ok] / M[ok] / vs
+        uc, w, rms = fit_band(uc_mid[ok], v)
+        # how much of the band's mass is discrete grains (within 3 d of the split)
+        near = np.abs(uc_mid - 0.25 * Ly) < 3 * D
+        slices.append({"z_d": 0.5 * (lo + hi) / D - 0.5, "centre_d": uc / D, "width_d": w / D, "rms": rms,
+                       "discrete_fraction": float(Md.sum() / M.sum()),
+                       "band_discrete_fraction": float(Md[near].sum() / M[near].sum()),
+                       "u_d": (uc_mid[ok] / D).tolist(), "v": v.tolist()})
+    return {"slices": slices, "frames": len(files)}
+
+
+def run_one(out: Path, key: str, seed: int) -> dict:
+    workdir = out / key
+    if key.startswith("dem"):
+        exe, variables = "liggghts", {}
+    else:
+        cell = float(key.split("_h")[1].split("mm")[0]) / 1000.0  # key: ARM_hXmm[_xiT]_sSEED
+        xi = float(key.split("_xi")[1].split("_")[0]) if "_xi" in key else 0.0
+        exe, variables = "liggghts-hybrid", {"hybrid": 1, "cell": cell, "shear": xi}
+    variables.update({"outdir": workdir, "seed": seed})
+    workdir.mkdir(parents=True, exist_ok=True)
+    deck = workdir / DECK.name
+    shutil.copyfile(DECK, deck)  # LIGGGHTS reads its input as it goes: the run reads a copy
+    run = run_deck(exe, deck, workdir, np=2, variables=variables, summary_tag="SPLIT_SUMMARY").check()
+    row = {"key": key, "seed": seed, "wall_s": run.wall_s, **run.summary, **profile(workdir, run.summary)}
+    print(f"{key}: {run.wall_s:.0f} s wall; " + ", ".join(
+        f"z {s['z_d']:.0f} d: w {s['width_d']:.2f} d" for s in row["slices"]), flush=True)
+    return row
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=REPO / "results" / "validation" / "split_bottom")
+    ap.add_argument("--arms", nargs="+", default=["dem", "hyb1_h6mm", "hyb2_h6mm_xi2"])
+    ap.add_argument("--seed", type=int, default=32452843)
+    args = ap.parse_args()
+    args.out = args.out.resolve()
+    args.out.mkdir(parents=True, exist_ok=True)
+    db = args.out / "split.json"
+    rows = json.loads(db.read_text()) if db.exists() else {}
+    for arm in args.arms:
+        key = f"{arm}_s{args.seed}"
+        if key not in rows:
+            rows[key] = run_one(args.out, key, args.seed)
+            db.write_text(json.dumps(rows, indent=2) + "\n")
+    for key, row in rows.items():  # measured again from the stored dumps
+        row.update(profile(args.out / key, row))
+    db.write_text(json.dumps(rows, indent=2) + "\n")
+    here = Path(__file__).resolve().parent
+    small = {k: {**{kk: vv for kk, vv in r.items() if kk != "slices"},
+                 "slices": [{kk: vv for kk, vv in s.items() if kk not in ("u_d", "v")} for s in r["slices"]]}
+             for k, r in rows.items()}
+    (here / "split.json").write_text(json.dumps(small, indent=2) + "\n")
+
+    fig, (ax1, ax3, ax2) = plt.subplots(1, 3, figsize=(16, 5))
+    for i, (key, row) in enumerate(sorted(rows.items())):
+        color = "k" if key.startswith("dem") else f"C{i}"
+        style = "o--" if "_h12mm" in key else "o-"  # arms that are bitwise the same overlap: see the legend
+        z = [s["z_d"] for s in row["slices"]]
+        ax1.plot([s["width_d"] for s in row["slices"]], z, style, color=color, label=key)
+        if not key.startswith("dem"):
+            ax3.plot([s["band_discrete_fraction"] for s in row["slices"]], z, style, color=color, label=key)
+        mid = row["slices"][len(row["slices"]) // 2]
+        ax2.plot(mid["u_d"], mid["v"], "-", color=color, label=f"{key}, z = {mid['z_d']:.0f} d")
+    ax1.set_xlabel("band width w / d")
+    ax1.set_ylabel("height above the bottom / d")
+    ax1.legend(fontsize=8)
+    ax3.set_xlabel("discrete mass fraction within 3 d of the split")
+    ax3.set_ylabel("height above the bottom / d")
+    ax3.set_xlim(-0.05, 1.05)
+    ax3.legend(fontsize=8)
+    ax2.set_xlabel("u = |y - Ly/2| / d (splits at 20 d)")
+    ax2.set_ylabel("v_x / v_split")
+    ax2.legend(fontsize=8)
+    fig.suptitle("Linear split-bottom cell (12 d x 80 d, layer about 16 d, v_split 0.05 m/s): the bands' width")
+    fig.tight_layout()
+    fig.savefig(here / "split.png", dpi=120)
+    dem = next((r for k, r in rows.items() if k.startswith("dem")), None)
+    for key, row in rows.items():
+        line = f"{key}: " + ", ".join(f"{s['width_d']:.2f}" for s in row["slices"])
+        if dem and row is not dem:
+            line += "; - DEM: " + ", ".join(f"{a['width_d'] - b['width_d']:+.2f}" for a, b in zip(row["slices"], dem["slices"]))
+        print(line)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
