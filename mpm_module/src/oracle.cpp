@@ -63,15 +63,17 @@ double level_set_spacing_of(const OracleParams &p) {
 // Material points sit about h/ppc apart and drift: each marks the nodes within half a grid cell dense,
 // so that a continuum has no holes at any point spacing up to about h.
 int point_reach(const OracleParams &p) { return (p.refine + 1) / 2; }
-// Oracle 2 gives discrete cells a hybrid rim, which needs the labels of the cells next to those a rank
-// queries: one more MPM cell of ghost nodes (and one node for an atom just outside its subdomain).
 // Oracle 2's differences span a fixed length, not one level-set cell: a second difference over one cell
-// picks up more of the grains' velocity noise the finer the grid (the noise in xi grows like 1/hl^2
-// and more), so one threshold would flag a flowing layer on a fine grid that it leaves alone on a coarse one.
+// reads more of the grains' velocity noise the finer the grid (three times as much on cells of 2 d as on
+// 4 d, measured), so one threshold would flag a flowing layer on a fine grid that it leaves alone on a
+// coarse one.
 int reach_nodes(const OracleParams &p, double hl) {
   const double reach = p.shear_reach > 0.0 ? p.shear_reach : 2.0 * p.grain_length;
   return std::max(1, static_cast<int>(std::lround(reach / hl)));
 }
+// Oracle 2 gives discrete cells a hybrid rim, which needs the labels of the cells next to those a rank
+// queries: one more MPM cell of ghost nodes (and one node for an atom just outside its subdomain); its
+// differences need the nodes within their reach.
 int ghost_width(const OracleParams &p, int window_nodes, int reach) {
   const bool shear = p.grain_length > 0.0 && p.rate_floor > 0.0;  // oracle 2 set up, whatever its threshold now
   return std::max({window_nodes + 1, point_reach(p) + 1, p.refine, shear ? std::max(2 * p.refine + 1, reach) : 0});
