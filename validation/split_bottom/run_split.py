@@ -165,9 +165,9 @@ def main() -> int:
     fig.suptitle("Linear split-bottom cell (12 d x 80 d, layer about 16 d, v_split 0.05 m/s): the bands' width")
     fig.tight_layout()
     fig.savefig(here / "split.png", dpi=120)
-    dem = next((r for k, r in rows.items() if k.startswith("dem")), None)
     for key, row in rows.items():
         line = f"{key}: " + ", ".join(f"{s['width_d']:.2f}" for s in row["slices"])
+        dem = rows.get(f"dem_s{row['seed']}")  # the DEM of the same insertion seed
         if dem and row is not dem:
             line += "; - DEM: " + ", ".join(f"{a['width_d'] - b['width_d']:+.2f}" for a, b in zip(row["slices"], dem["slices"]))
         print(line)
