@@ -162,9 +162,8 @@ std::string FixHybridCoupling::who() const { return std::string("fix ") + id + "
 
 void FixHybridCoupling::parse(int narg, char **arg) {
   DeckArgs a(lmp, who(), narg, arg, 3);
-  bool have_cell = false, train_tolerance_given = false, release_given = false, persist_given = false,
-       reach_given = false;
-  std::vector<std::string> oracle_keywords;
+  bool have_cell = false, train_tolerance_given = false;
+  std::vector<std::string> oracle_keywords, shear_keywords;  // the latter mean something only with oracle 2
   // the oracle's positive parameters: lengths, the shear threshold and its rate floor
   const std::map<std::string, double *> oracle_lengths = {
       {"depth", &oracle_params_.depth},           {"half_thickness", &oracle_params_.half_thickness},
@@ -255,15 +254,15 @@ void FixHybridCoupling::parse(int narg, char **arg) {
     } else if (kw == "shear_release") {
       oracle_params_.shear_release = a.real(kw, 0, 1, true);
       oracle_keywords.push_back(kw);
-      release_given = true;
+      shear_keywords.push_back(kw);
     } else if (kw == "shear_persist") {
       oracle_params_.shear_persist = a.integer(kw, 1, 1000000);
       oracle_keywords.push_back(kw);
-      persist_given = true;
+      shear_keywords.push_back(kw);
     } else if (kw == "shear_reach") {
       oracle_params_.shear_reach = a.real(kw, 0, 1e30, true);
       oracle_keywords.push_back(kw);
-      reach_given = true;
+      shear_keywords.push_back(kw);
     } else if (kw == "walls") {
       oracle_params_.walls_discrete = a.choice(kw, "continuum|discrete") == 1;
       oracle_keywords.push_back(kw);
@@ -298,12 +297,8 @@ void FixHybridCoupling::parse(int narg, char **arg) {
     need(oracle_params_.depth, "depth", "coupling depth L below the dilute surface, length units");
     need(oracle_params_.half_thickness, "half_thickness", "half thickness of the hybrid band, length units");
     need(oracle_params_.window, "window", "side of the packing-fraction window, about 2 grain diameters");
-    if (release_given && oracle_params_.shear_threshold == 0.0)
-      a.fail("keyword 'shear_release' needs keyword 'shear' above 0 (oracle 2 is off)");
-    if (persist_given && oracle_params_.shear_threshold == 0.0)
-      a.fail("keyword 'shear_persist' needs keyword 'shear' above 0 (oracle 2 is off)");
-    if (reach_given && oracle_params_.shear_threshold == 0.0)
-      a.fail("keyword 'shear_reach' needs keyword 'shear' above 0 (oracle 2 is off)");
+    if (!shear_keywords.empty() && oracle_params_.shear_threshold == 0.0)
+      a.fail("keyword '" + shear_keywords.front() + "' needs keyword 'shear' above 0 (oracle 2 is off)");
     if (oracle_params_.shear_threshold > 0.0) {
       need(oracle_params_.rate_floor, "shear_floor", "smallest strain rate that counts, 1/time units");
       need(oracle_params_.grain_length, "shear_length", "grain diameter of the localization number");
