@@ -3,7 +3,7 @@ and its thermo output is byte-identical to stock liggghts."""
 import numpy as np
 import pytest
 
-from conftest import HYBRID, SOURCE, STOCK, run, thermo_rows
+from conftest import HYBRID, SOURCE, STOCK, run, thermo_rows, thermo_table
 from liggghts_hybrid.runs import parse_summary
 
 DECK_DIR = SOURCE / "input_scripts" / "silo"
@@ -111,3 +111,42 @@ def test_tiny_adaptive_silo_has_all_zones_and_conserves_mass(tmp_path):
     # exchanges (with the wait for the other rank) as a part of the coupling stages
     assert h["conversion_seconds"] > 0
     assert 0 < h["coupling_exchange_seconds"] < h["coupling_seconds"], h
+
+
+def settled_line(log):
+    return next(l for l in log.splitlines() if l.startswith("SILO_SETTLED")).split()
+
+
+def test_tiny_silo_starts_from_a_written_bed(tmp_path):
+    # bedmode 1 writes the settled bed; bedmode 2 reads it instead of filling and settling. The benchmark's
+    # hybrid arm starts from its DEM arm's bed this way.
+    bed = tmp_path / "settled.restart"
+    logs = {}
+    for name, exe, extra in (("write", STOCK, {"bedmode": 1}), ("read", STOCK, {"bedmode": 2}),
+                             ("read_hybrid", HYBRID, {"bedmode": 2, **TINY_ADAPTIVE})):
+        wd = tmp_path / name
+        wd.mkdir()
+        logs[name] = run_tiny(exe, 2, wd, {"bedfile": bed, **extra})
+    assert "SILO_PHASE fill" in logs["write"] and "SILO_PHASE fill" not in logs["read"]
+    assert f"SILO_BED written to {bed}" in logs["write"]
+    written, read = (parse_summary(logs[n], "SILO_SUMMARY") for n in ("write", "read"))
+    # the same grains in the same places: count, mass, bed height and bulk density to round-off
+    assert read["natoms_filled"] == written["natoms_filled"]
+    for key in ("mass_filled", "bed_height", "rho_bulk"):
+        assert read[key] == pytest.approx(written[key], rel=1e-12), key
+    # and at rest: the kinetic energy per grain read back is the one written
+    ke = [float(settled_line(logs[n])[settled_line(logs[n]).index("ke_per_grain") + 1]) for n in ("write", "read")]
+    assert ke[1] == pytest.approx(ke[0], rel=1e-9)
+    # the discharge from the file starts as from memory: its first row (step, atoms, kinetic energy) agrees
+    # to round-off (later rows part slowly: the contacts are summed in another order after reading)
+    first = {n: thermo_table(logs[n].rsplit("SILO_PHASE discharge", 1)[1])[0] for n in ("write", "read")}
+    for key in ("Step", "Atoms"):
+        assert first["read"][key] == first["write"][key], key
+    assert first["read"]["cke"] == pytest.approx(first["write"]["cke"], rel=1e-9)
+    assert read["discharged_count"] >= 5 and read["lost"] == 0
+    # the hybrid converts the same bed
+    h = parse_summary(logs["read_hybrid"], "SILO_HYBRID_SUMMARY")
+    s = parse_summary(logs["read_hybrid"], "SILO_SUMMARY")
+    assert s["natoms_filled"] == written["natoms_filled"] and s["rho_bulk"] == pytest.approx(written["rho_bulk"], rel=1e-12)
+    assert h["points"] > 20 and h["hybrid_grains"] > 20 and s["discharged_mass"] > 0
+
