@@ -541,6 +541,10 @@ void FixHybridCoupling::build_walls() {
     w.friction = mu->compute_array(wall_type - 1, grain_type - 1);
     solver_->add_wall(w);
   };
+  auto soup_distance = [&](const std::vector<double> &triangles) {
+    const double h = solver_params_.h;
+    return std::make_shared<mpm::TriangleSoupDistance>(triangles, 0.5 * h, 3.0 * h);
+  };
   // Which side of a surface holds the material: the side with more grains (one reduction per wall).
   auto side_with_grains = [&](const std::function<double(const double *)> &signed_side) {
     double count[2] = {0, 0}, all[2];
@@ -614,6 +618,11 @@ void FixHybridCoupling::build_walls() {
       }
       make_wall(std::make_shared<mpm::HalfSpace>(point, normal), wall->atom_type_wall(), velocity);
     } else {
+      // The fix's meshes at rest make one surface per wall type. A mesh's open rim lets material pass (an
+      // orifice); where two meshes meet (a silo's wall on its floor) the edge is a rim of each alone, and
+      // only their union knows that the corner is closed (each alone read the outside of the corner as
+      // the material's side, and the oracle a free surface there).
+      std::map<int, std::vector<double>> at_rest;
       for (int m = 0; m < wall->n_meshes(); ++m) {
         FixMeshSurface *mesh = wall->mesh_list()[m];
         TriMesh *tm = mesh->triMesh();
@@ -630,12 +639,16 @@ void FixHybridCoupling::build_walls() {
           }
         // The whole mesh on every rank: its size is the geometry's, not the particle count's.
         const std::vector<double> all = gather_doubles(world, local, true);
-        const double h = solver_params_.h;
-        make_wall(std::make_shared<mpm::TriangleSoupDistance>(all, 0.5 * h, 3.0 * h), mesh->atomTypeWall(),
-                  Eigen::Vector3d::Zero(), tm->isMoving());
+        if (!tm->isMoving()) {
+          std::vector<double> &same_type = at_rest[mesh->atomTypeWall()];
+          same_type.insert(same_type.end(), all.begin(), all.end());
+          continue;
+        }
         // A translating mesh: its distance field, sampled where it is now, follows its displacement.
-        if (tm->isMoving()) moving_meshes_.push_back(MovingMesh{solver_->walls().size() - 1, tm});
+        make_wall(soup_distance(all), mesh->atomTypeWall(), Eigen::Vector3d::Zero(), true);
+        moving_meshes_.push_back(MovingMesh{solver_->walls().size() - 1, tm});
       }
+      for (const auto &kv : at_rest) make_wall(soup_distance(kv.second), kv.first);
     }
   }
 }

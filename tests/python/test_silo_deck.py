@@ -150,3 +150,23 @@ def test_tiny_silo_starts_from_a_written_bed(tmp_path):
     assert s["natoms_filled"] == written["natoms_filled"] and s["rho_bulk"] == pytest.approx(written["rho_bulk"], rel=1e-12)
     assert h["points"] > 20 and h["hybrid_grains"] > 20 and s["discharged_mass"] > 0
 
+
+def test_adaptive_silo_keeps_the_floor_corner_continuum(tmp_path):
+    # The silo's wall and floor are two meshes that meet at the floor's rim. Each alone is open there, so
+    # each read the outside of the corner as the material's side, and the oracle saw a free surface along
+    # the corner: a ring of discrete and hybrid grains at the bottom of the wall, far from any surface
+    # (172 hybrid grains here before the walls at rest were joined). Zones as TINY_ADAPTIVE on a wider silo,
+    # the orifice's discrete zone kept small (rorif 3 d), so that the corner lies beyond its hybrid rim.
+    extra = {**TINY_ADAPTIVE, "Ds": 0.048, "Hfill": 0.04, "tdischarge": 0.002, "rorif": 0.009, "dumpevery": 250}
+    run_tiny(HYBRID, 2, tmp_path, extra)
+    dump = max(tmp_path.glob("zones.*.txt"), key=lambda p: int(p.name.split(".")[1]))
+    lines = dump.read_text().splitlines()
+    start = next(k for k, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+    cols = lines[start].split()[2:]
+    a = np.loadtxt(lines[start + 1:], ndmin=2)
+    r = np.hypot(a[:, cols.index("x")], a[:, cols.index("y")])
+    z, role = a[:, cols.index("z")], a[:, cols.index("f_hyb[1]")]
+    corner = (r > 0.018) & (z < 0.006)  # the outer 2 d of the silo's radius, the lowest 2 d
+    assert np.sum(corner & (role == 2)) > 100  # converted: material points
+    assert np.sum(corner & (role != 2)) == 0, "grains left in the floor corner"
+    assert np.sum(role == 0) > 100 and np.sum(role == 1) > 100  # the surface and the orifice keep grains

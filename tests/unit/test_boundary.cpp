@@ -221,6 +221,42 @@ TEST(TriangleSoupDistance, AnOpenSurfaceIsNotSolidPastItsRim) {
   EXPECT_NEAR(sdf.distance(Vector3d(0.1, 0.0, -0.05), n), std::hypot(0.15, 0.05), 0.01);  // to the rim
 }
 
+// A square floor z = 0 over [-1, 1]^2 and the open tube of walls standing on its rim, up to z = 1, as two
+// surfaces (a silo's wall and floor are two meshes), material inside.
+std::vector<double> square_floor() {
+  return {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, -1, 0, 1, 1, 0, -1, 1, 0};  // counter-clockwise seen from +z
+}
+std::vector<double> square_tube() {
+  const double C[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  std::vector<double> t;
+  for (int k = 0; k < 4; ++k) {
+    const double *a = C[k], *b = C[(k + 1) % 4];  // seen from inside, a -> b runs clockwise
+    t.insert(t.end(), {a[0], a[1], 0, a[0], a[1], 1, b[0], b[1], 1});
+    t.insert(t.end(), {a[0], a[1], 0, b[0], b[1], 1, b[0], b[1], 0});
+  }
+  return t;
+}
+
+// Outside the corner where the walls stand on the floor, each surface alone is past its own rim (so
+// positive: free), and only their union knows the corner is closed. The plugin joins a wall fix's meshes
+// at rest into one surface for this.
+TEST(TriangleSoupDistance, TwoOpenSurfacesMeetingAtTheirRimsCloseTheCorner) {
+  const double sp = 0.02, band = 0.2;
+  std::vector<double> both = square_floor();
+  const std::vector<double> tube = square_tube();
+  both.insert(both.end(), tube.begin(), tube.end());
+  const mpm::TriangleSoupDistance floor(square_floor(), sp, band), walls(tube, sp, band), joined(both, sp, band);
+  Vector3d n;
+  const Vector3d outside_corner(1.05, 0.3, -0.05), inside(0.9, 0.3, 0.05), under_floor(0.5, 0.3, -0.05);
+  EXPECT_NEAR(walls.distance(Vector3d(0.9, 0.3, 0.5), n), 0.1, 1e-3);    // the tube's material side is inside
+  EXPECT_NEAR(walls.distance(Vector3d(1.05, 0.3, 0.5), n), -0.05, 1e-3);
+  EXPECT_GT(floor.distance(outside_corner, n), 0.0);
+  EXPECT_GT(walls.distance(outside_corner, n), 0.0);
+  EXPECT_LT(joined.distance(outside_corner, n), 0.0);
+  EXPECT_NEAR(joined.distance(inside, n), 0.05, 1e-3);
+  EXPECT_NEAR(joined.distance(under_floor, n), -0.05, 1e-3);
+}
+
 // A block narrower than the hole falls through it; a block over the plate rests on it. The hole is
 // four cells wide, as a silo's orifice may be: every node below it is within the wall's band of the rim.
 TEST(TriangleSoupDistance, MaterialFallsThroughAnOrificeAndRestsBesideIt) {
