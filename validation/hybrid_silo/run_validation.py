@@ -77,6 +77,10 @@ def main() -> int:
                     help="the continuum's friction as the grains' plane-shear coefficient (the deck's -var "
                          "mucont, fix mpm/material shear_friction; 0 = its friction angle phicont, 22 deg) "
                          "instead of the deck's default (0.339); writes its own table validation_..._muMU.json")
+    ap.add_argument("--shared-bed", action="store_true",
+                    help="the hybrid starts from the settled bed its DEM arm wrote (silo.in bedmode 1 and 2) "
+                         "instead of filling the same bed again; only where this script runs the DEM")
+    ap.add_argument("--tag", default="", help="appended to the table's and the plot's names (a new code state)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     tag = "" if args.mpm_every == 1 else f"_mpm_every{args.mpm_every}"
@@ -84,6 +88,7 @@ def main() -> int:
         tag += f"_mu{args.shear_friction:g}"
     if args.held_control:
         tag += "_held"
+    tag += args.tag
     db = args.out / f"validation{tag}.json"
     stored = json.loads(args.dem_rates.read_text()) if args.dem_rates else {}
     rows = json.loads(db.read_text()) if db.exists() else {}
@@ -119,12 +124,15 @@ def main() -> int:
                 dem = {"rate_kg_s": fit.rate, "rate_err_kg_s": fit.stderr, "workdir": str(dem_dir)}
             else:
                 print(f"running DEM {key} ...", flush=True)
-                res, _ = run_silo(key, dem_dir, exe="liggghts", np_=args.np, variables=variables)
+                bed = {"bedmode": 1, "bedfile": (dem_dir / "settled.restart").resolve()} if args.shared_bed else {}
+                res, _ = run_silo(key, dem_dir, exe="liggghts", np_=args.np, variables={**variables, **bed})
                 dem = {"rate_kg_s": res.rate_kg_s, "rate_err_kg_s": res.rate_err_kg_s, "workdir": str(dem_dir)}
             print(f"running hybrid {key} ...", flush=True)
             hyb_dir = args.out / f"{key}_hybrid{tag}"
+            bedfile = dem_dir / "settled.restart"
+            bed = {"bedmode": 2, "bedfile": bedfile.resolve()} if args.shared_bed and bedfile.exists() else {}
             hyb, _ = run_silo(key, hyb_dir, exe="liggghts-hybrid", np_=args.np,
-                              variables={**variables, "hybrid": 1, "adaptive": 1, "mpmevery": args.mpm_every,
+                              variables={**variables, **bed, "hybrid": 1, "adaptive": 1, "mpmevery": args.mpm_every,
                                          **({} if args.shear_friction is None else {"mucont": args.shear_friction})})
             rows[key] = {"ratio": ratio, "seed": seed, "dem": dem, "hybrid": hyb.as_dict(),
                          "rate_error": hyb.rate_kg_s / dem["rate_kg_s"] - 1.0,
