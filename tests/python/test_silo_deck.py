@@ -151,6 +151,19 @@ def test_tiny_silo_starts_from_a_written_bed(tmp_path):
     assert h["points"] > 20 and h["hybrid_grains"] > 20 and s["discharged_mass"] > 0
 
 
+@pytest.mark.parametrize("bedmode", ["3", "-1", "1.5"])
+def test_silo_refuses_a_bedmode_it_does_not_have(tmp_path, bedmode):
+    # A bedmode other than 0, 1 or 2 once ran as 0 (fill and settle) without a word. Every rank stops at the
+    # deck's check, before the meshes are made: nothing hangs, and nothing is filled.
+    args = ["-in", str(DECK_DIR / "silo.in"), "-log", str(tmp_path / "log.liggghts"), "-screen", "/dev/null",
+            "-var", "deckdir", str(DECK_DIR), "-var", "outdir", str(tmp_path), "-var", "bedmode", bedmode]
+    res = run(HYBRID, args, 2, tmp_path, timeout=60)
+    assert res.returncode != 0, res.stdout + res.stderr
+    log = (tmp_path / "log.liggghts").read_text()
+    assert f"SILO_ERROR: -var bedmode {bedmode} is not 0" in log
+    assert "SILO_PHASE fill" not in log and not (tmp_path / "silo_wall.stl").exists()
+
+
 def test_adaptive_silo_keeps_the_floor_corner_continuum(tmp_path):
     # The silo's wall and floor are two meshes that meet at the floor's rim. Each alone is open there, so
     # each read the outside of the corner as the material's side, and the oracle saw a free surface along
