@@ -35,9 +35,7 @@ import numpy as np  # noqa: E402
 from liggghts_hybrid.runs import parse_summary  # noqa: E402
 from liggghts_hybrid.silo import discharge_rate  # noqa: E402
 from liggghts_hybrid.silo_jobs import read_massflow, run_silo  # noqa: E402
-
-D = 0.003
-CURVE_FROM = 0.10  # of the reference's final discharged mass
+from run_validation import CURVE_FROM, D  # noqa: E402  (the grain size and curve measure of validation (a))
 
 
 @dataclass
