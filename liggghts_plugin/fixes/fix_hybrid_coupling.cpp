@@ -81,6 +81,11 @@ struct NeighborExclusions : Neighbor {
   static int *second(Neighbor *n) { return n->*(&NeighborExclusions::ex2_type); }
 };
 
+// FixGravity's protected varflag: CONSTANT (0) unless a component is given by a variable.
+struct GravityState : FixGravity {
+  static bool varies(FixGravity *g) { return g->*(&GravityState::varflag) != 0; }
+};
+
 using Clock = std::chrono::steady_clock;
 // The tangential velocity of a wall/gran primitive with keyword 'shear' (FixWallGran's protected
 // shearDim_ and vshear_), reached by the explicit-instantiation access idiom of modify_access.h.
@@ -213,6 +218,12 @@ void FixHybridCoupling::parse(int narg, char **arg) {
       pins_.push_back(p);
     } else if (kw == "sticky") {
       sticky_walls_.push_back(a.word(kw));
+    } else if (kw == "wall_friction") {
+      const std::string wid = a.word(kw);
+      const double mu = a.real(kw, 0, 1e30);
+      for (const auto &given : wall_friction_)
+        if (given.first == wid) a.fail("keyword 'wall_friction' value '" + wid + "' is given twice");
+      wall_friction_.emplace_back(wid, mu);
     } else if (kw == "convert_at_start") {
       convert_at_start_ = a.yes_no(kw);
     } else if (kw == "every") {
@@ -428,6 +439,14 @@ void FixHybridCoupling::check_host_configuration() {
     if (f < 0 || std::strncmp(modify->fix[f]->style, "wall/gran", 9) != 0)
       deck_error(lmp, who(), "keyword 'sticky' value '" + wid + "' is not the id of a wall/gran fix");
   }
+  for (const auto &given : wall_friction_) {
+    const int f = modify->find_fix(given.first.c_str());
+    if (f < 0 || std::strncmp(modify->fix[f]->style, "wall/gran", 9) != 0)
+      deck_error(lmp, who(), "keyword 'wall_friction' value '" + given.first + "' is not the id of a wall/gran fix");
+    if (std::find(sticky_walls_.begin(), sticky_walls_.end(), given.first) != sticky_walls_.end())
+      deck_error(lmp, who(), "keyword 'wall_friction' value '" + given.first +
+                                 "': the continuum sticks to this wall (keyword 'sticky'), so it has no friction");
+  }
   // Exact third law between weights: a twin's Young's modulus is the hybrid weight times its base's,
   // with the same Poisson's ratio and the same per-pair coefficients (method.md section 2).
   const char *caller = style;
@@ -490,12 +509,23 @@ void FixHybridCoupling::read_distribution() {
   for (Template &t : templates_) t.cumulative /= cumulative;
 }
 
+// FixGravity's get_gravity() returns the vector its own init() sets. A gravity fix defined after this
+// one (a deck that tilts gravity, as for a chute) has not run its init() when this fix's runs, and
+// get_gravity() would return members never set: in practice the freed memory of the gravity fix it
+// replaced, i.e. the old direction. Its init() only checks its variables and sets that vector, so it is
+// run here first.
 void FixHybridCoupling::read_gravity() {
   for (int d = 0; d < 3; ++d) solver_params_.gravity[d] = 0.0;
   for (int f = 0; f < modify->nfix; ++f) {
     if (std::strcmp(modify->fix[f]->style, "gravity") != 0) continue;
+    FixGravity *gravity = static_cast<FixGravity *>(modify->fix[f]);
+    gravity->init();
+    if (GravityState::varies(gravity))
+      deck_error(lmp, who(), std::string("fix ") + gravity->id +
+                                 " (gravity) is given by variables; the continuum reads gravity once per run, so "
+                                 "it must be constant (change it between runs instead)");
     double g[3];
-    static_cast<FixGravity *>(modify->fix[f])->get_gravity(g);
+    gravity->get_gravity(g);
     for (int d = 0; d < 3; ++d) solver_params_.gravity[d] += g[d];
   }
 }
@@ -539,6 +569,8 @@ void FixHybridCoupling::build_walls() {
     const bool sticky = std::find(sticky_walls_.begin(), sticky_walls_.end(), wid) != sticky_walls_.end();
     w.contact = sticky ? mpm::WallContact::Sticky : mpm::WallContact::Coulomb;
     w.friction = mu->compute_array(wall_type - 1, grain_type - 1);
+    for (const auto &given : wall_friction_)
+      if (given.first == wid) w.friction = given.second;
     solver_->add_wall(w);
   };
   auto soup_distance = [&](const std::vector<double> &triangles) {

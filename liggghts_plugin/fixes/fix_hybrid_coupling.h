@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "fix.h"
@@ -147,6 +148,8 @@ class FixHybridCoupling : public LAMMPS_NS::Fix {
   std::vector<int> twin_of_, base_of_;  // by type (1-based); 0 = none
   std::vector<Pin> pins_;
   std::vector<std::string> sticky_walls_;  // wall/gran fix ids the continuum sticks to (keyword 'sticky')
+  // wall/gran fix id -> the continuum's Coulomb friction on it (keyword 'wall_friction')
+  std::vector<std::pair<std::string, double>> wall_friction_;
   bool convert_at_start_ = true;
   int every_ = 0;             // conversion period [steps]; 0: only at the start
   int mpm_every_ = 1;         // host steps per continuum step (keyword 'mpm_every')

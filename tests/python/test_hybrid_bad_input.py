@@ -104,6 +104,18 @@ CASES = {
                           ["fix hyb", "keyword 'sticky' value 'gravi' is not the id of a wall/gran fix"]),
     "sticky_unknown_fix": ("pin band hybrid", "pin band hybrid sticky nosuchwall",
                            ["fix hyb", "keyword 'sticky' value 'nosuchwall' is not the id of a wall/gran fix"]),
+    "wall_friction_not_a_wall": ("pin band hybrid", "pin band hybrid wall_friction gravi 0.3",
+                                 ["fix hyb", "keyword 'wall_friction' value 'gravi' is not the id of a wall/gran fix"]),
+    "wall_friction_negative": ("pin band hybrid", "pin band hybrid wall_friction floor -0.2",
+                               ["fix hyb", "keyword 'wall_friction' value '-0.2' is outside"]),
+    "wall_friction_twice": ("pin band hybrid", "pin band hybrid wall_friction floor 0.2 wall_friction floor 0.3",
+                            ["fix hyb", "keyword 'wall_friction' value 'floor' is given twice"]),
+    "wall_friction_on_sticky_wall": ("pin band hybrid", "pin band hybrid sticky floor wall_friction floor 0.2",
+                                     ["fix hyb", "keyword 'wall_friction' value 'floor'", "keyword 'sticky'"]),
+    # the continuum reads gravity once per run: a gravity that varies during it is refused, not frozen
+    "gravity_from_variables": ("pin band hybrid", "pin band hybrid\nunfix gravi\nvariable gz equal -9.81\n"
+                               "fix gravi all gravity 1.0 vector 0.0 0.0 v_gz",
+                               ["fix hyb", "fix gravi (gravity) is given by variables"]),
     "time_step_above_limit": ("youngs 5e6", "youngs 5e12",
                               ["fix hyb hybrid/coupling", "exceeds the continuum's stable limit",
                                "keyword 'cell' value '0.01'"]),
