@@ -14,9 +14,11 @@ spheres without rolling resistance run out beyond it).
 Writes results/validation/column_collapse/collapse.json, a copy in validation/column_collapse/, and
 validation/column_collapse/collapse.png. --rollfriction X gives grains and walls rolling resistance in
 both arms, --cell H the hybrid's grid spacing, --shear-friction MU the continuum's friction as the
-grains' plane-shear coefficient (validation/simple_shear/shear_friction.py) instead of 22 deg, --arms and
+grains' plane-shear coefficient (validation/simple_shear/shear_friction.py) instead of 22 deg,
+--wall-friction MU the continuum's friction on the walls (floor_friction.py measures the grains'), --arms and
 --ratios choose the runs (arm mpm: the continuum alone, the whole column pinned continuum); the outputs
-then get the suffixes _rfX, _hHmm and _muMU.
+then get the suffixes _rfX, _hHmm, _muMU and _fwMU. The deposit is the configuration at the collapse's
+last step (the summary's step_end; a file from any other step is refused).
 """
 from __future__ import annotations
 
@@ -55,10 +57,14 @@ def lube(a: np.ndarray) -> np.ndarray:
     return np.where(a < 1.8, lo, np.where(a > 2.8, hi, (1 - t) * 1.2 * 1.8 + t * 1.9 * 2.8 ** (2.0 / 3.0)))
 
 
-def final_state(workdir: Path) -> np.ndarray:
+def final_state(workdir: Path, step_end: int | None = None) -> np.ndarray:
     files = sorted(workdir.glob("final.*.txt"), key=lambda p: int(p.name.split(".")[1]))
     if not files:
         raise RuntimeError(f"{workdir}: no final.*.txt")
+    # the deposit must be the configuration at the collapse's last step, not one written mid-flow
+    step = int(files[-1].name.split(".")[1])
+    if step_end is not None and step != step_end:
+        raise RuntimeError(f"{workdir}: {files[-1].name} is not the last step of the collapse ({step_end})")
     rows = []
     with files[-1].open() as f:
         lines = f.read().splitlines()
@@ -70,7 +76,8 @@ def final_state(workdir: Path) -> np.ndarray:
 
 
 def measure(workdir: Path, summary: dict) -> dict:
-    x, z, m = final_state(workdir).T
+    step_end = summary.get("step_end")
+    x, z, m = final_state(workdir, None if step_end is None else int(step_end)).T
     order = np.argsort(x)
     cum = np.cumsum(m[order]) / m.sum()
     front = float(x[order][np.searchsorted(cum, FRONT_MASS)])
@@ -81,16 +88,18 @@ def measure(workdir: Path, summary: dict) -> dict:
     height = mass_bin / (summary["rho_bulk"] * W * BIN)
     return {"front_m": front, "runout": (front - L0) / L0, "profile_x": (0.5 * (edges[1:] + edges[:-1])).tolist(),
             "profile_h": height.tolist(), "a": summary["a"], "H0": summary["H0"], "natoms": summary["natoms"],
-            "rho_bulk": summary["rho_bulk"], "t_collapse": summary["t_collapse"], "runout_of_mass_share": bulk}
+            "rho_bulk": summary["rho_bulk"], "t_collapse": summary["t_collapse"], "runout_of_mass_share": bulk,
+            **({"step_end": int(step_end)} if step_end is not None else {})}
 
 
-def run_one(out: Path, ratio: float, arm: str, rollfriction: float, cell: float, shear_friction: float) -> tuple[str, dict]:
+def run_one(out: Path, ratio: float, arm: str, rollfriction: float, cell: float, shear_friction: float,
+            wall_friction: float) -> tuple[str, dict]:
     key = f"a{ratio:g}_{arm}"
     workdir = out / key
     hybrid = arm != "dem"
     exe = "liggghts-hybrid" if hybrid else "liggghts"
     variables = {"a": ratio, "outdir": workdir, "seed": SEED, "hybrid": int(hybrid), "rollfriction": rollfriction,
-                 "cell": cell, "mpmonly": int(arm == "mpm"), "mucont": shear_friction}
+                 "cell": cell, "mpmonly": int(arm == "mpm"), "mucont": shear_friction, "muwall": wall_friction}
     run = run_deck(exe, DECK, workdir, np=1, variables=variables, summary_tag="COLLAPSE_SUMMARY").check()
     row = {"ratio": ratio, "hybrid": hybrid, "arm": arm, "wall_s": run.wall_s, **measure(workdir, run.summary)}
     if hybrid:
@@ -112,6 +121,9 @@ def main() -> int:
     ap.add_argument("--cell", type=float, default=0.012, help="hybrid grid spacing [m] (W = 36 mm must be a multiple)")
     ap.add_argument("--shear-friction", type=float, default=0.0,
                     help="the continuum's friction as a plane-shear coefficient (fix mpm/material shear_friction); 0 = 22 deg")
+    ap.add_argument("--wall-friction", type=float, default=0.0,
+                    help="the continuum's friction on the walls (fix hybrid/coupling wall_friction), as the grains' "
+                         "floor traction (input_scripts/collapse/floor_friction.in) measures it; 0 = the contact coefficient")
     ap.add_argument("--arms", nargs="+", choices=["dem", "hybrid", "mpm"], default=["dem", "hybrid"])
     args = ap.parse_args()
     suffix = f"_rf{args.rollfriction:g}" if args.rollfriction > 0 else ""
@@ -119,6 +131,8 @@ def main() -> int:
         suffix += f"_h{1000 * args.cell:g}mm"
     if args.shear_friction > 0:
         suffix += f"_mu{args.shear_friction:g}"
+    if args.wall_friction > 0:
+        suffix += f"_fw{args.wall_friction:g}"
     if args.out is None:
         args.out = REPO / "results" / "validation" / f"column_collapse{suffix}"
     args.out.mkdir(parents=True, exist_ok=True)
@@ -127,7 +141,8 @@ def main() -> int:
     todo = [(r, arm) for r in sorted(args.ratios, reverse=True) for arm in ("dem", "hybrid", "mpm")
             if arm in args.arms and f"a{r:g}_{arm}" not in rows]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        for key, row in pool.map(lambda ra: run_one(args.out, *ra, args.rollfriction, args.cell, args.shear_friction),
+        for key, row in pool.map(lambda ra: run_one(args.out, *ra, args.rollfriction, args.cell, args.shear_friction,
+                                                    args.wall_friction),
                                  todo):
             rows[key] = row
             db.write_text(json.dumps(rows, indent=2) + "\n")
@@ -164,7 +179,8 @@ def main() -> int:
     fig.suptitle("Quasi-2D column collapse, L0 = 20 d, periodic thickness 12 d"
                  + (f", rolling friction {args.rollfriction:g}" if args.rollfriction > 0 else "")
                  + f", cells {args.cell / D:g} d"
-                 + (f", continuum shear_friction {args.shear_friction:g}" if args.shear_friction > 0 else ", continuum 22 deg"))
+                 + (f", continuum shear_friction {args.shear_friction:g}" if args.shear_friction > 0 else ", continuum 22 deg")
+                 + (f", wall_friction {args.wall_friction:g}" if args.wall_friction > 0 else ""))
     fig.tight_layout()
     fig.savefig(here / f"collapse{suffix}.png", dpi=120)
     for ratio in RATIOS:
