@@ -17,7 +17,7 @@ both arms, --cell H the hybrid's grid spacing, --shear-friction MU the continuum
 grains' plane-shear coefficient (validation/simple_shear/shear_friction.py) instead of 22 deg,
 --wall-friction MU the continuum's friction on the walls (floor_friction.py measures the grains'), --arms and
 --ratios choose the runs (arm mpm: the continuum alone, the whole column pinned continuum); the outputs
-then get the suffixes _rfX, _hHmm, _muMU and _fwMU. The deposit is the configuration at the collapse's
+then get the suffixes _rfX, _hHmm, _muMU and _fwMU; --seed S another insertion seed (_seedS). The deposit is the configuration at the collapse's
 last step (the summary's step_end; a file from any other step is refused).
 """
 from __future__ import annotations
@@ -93,12 +93,12 @@ def measure(workdir: Path, summary: dict) -> dict:
 
 
 def run_one(out: Path, ratio: float, arm: str, rollfriction: float, cell: float, shear_friction: float,
-            wall_friction: float) -> tuple[str, dict]:
+            wall_friction: float, seed: int) -> tuple[str, dict]:
     key = f"a{ratio:g}_{arm}"
     workdir = out / key
     hybrid = arm != "dem"
     exe = "liggghts-hybrid" if hybrid else "liggghts"
-    variables = {"a": ratio, "outdir": workdir, "seed": SEED, "hybrid": int(hybrid), "rollfriction": rollfriction,
+    variables = {"a": ratio, "outdir": workdir, "seed": seed, "hybrid": int(hybrid), "rollfriction": rollfriction,
                  "cell": cell, "mpmonly": int(arm == "mpm"), "mucont": shear_friction, "muwall": wall_friction}
     run = run_deck(exe, DECK, workdir, np=1, variables=variables, summary_tag="COLLAPSE_SUMMARY").check()
     row = {"ratio": ratio, "hybrid": hybrid, "arm": arm, "wall_s": run.wall_s, **measure(workdir, run.summary)}
@@ -124,6 +124,7 @@ def main() -> int:
     ap.add_argument("--wall-friction", type=float, default=0.0,
                     help="the continuum's friction on the walls (fix hybrid/coupling wall_friction), as the grains' "
                          "floor traction (input_scripts/collapse/floor_friction.in) measures it; 0 = the contact coefficient")
+    ap.add_argument("--seed", type=int, default=SEED, help="insertion seed (a prime); another column of the same grains")
     ap.add_argument("--arms", nargs="+", choices=["dem", "hybrid", "mpm"], default=["dem", "hybrid"])
     args = ap.parse_args()
     suffix = f"_rf{args.rollfriction:g}" if args.rollfriction > 0 else ""
@@ -133,6 +134,8 @@ def main() -> int:
         suffix += f"_mu{args.shear_friction:g}"
     if args.wall_friction > 0:
         suffix += f"_fw{args.wall_friction:g}"
+    if args.seed != SEED:
+        suffix += f"_seed{args.seed}"
     if args.out is None:
         args.out = REPO / "results" / "validation" / f"column_collapse{suffix}"
     args.out.mkdir(parents=True, exist_ok=True)
@@ -142,7 +145,7 @@ def main() -> int:
             if arm in args.arms and f"a{r:g}_{arm}" not in rows]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         for key, row in pool.map(lambda ra: run_one(args.out, *ra, args.rollfriction, args.cell, args.shear_friction,
-                                                    args.wall_friction),
+                                                    args.wall_friction, args.seed),
                                  todo):
             rows[key] = row
             db.write_text(json.dumps(rows, indent=2) + "\n")
