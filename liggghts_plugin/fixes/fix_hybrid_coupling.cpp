@@ -434,15 +434,15 @@ void FixHybridCoupling::check_host_configuration() {
                                      "define it on the group of the grains");
     }
   }
-  for (const std::string &wid : sticky_walls_) {
+  // the per-wall keywords name wall/gran fixes that still exist at this run
+  auto require_wall = [&](const char *keyword, const std::string &wid) {
     const int f = modify->find_fix(wid.c_str());
     if (f < 0 || std::strncmp(modify->fix[f]->style, "wall/gran", 9) != 0)
-      deck_error(lmp, who(), "keyword 'sticky' value '" + wid + "' is not the id of a wall/gran fix");
-  }
+      deck_error(lmp, who(), std::string("keyword '") + keyword + "' value '" + wid + "' is not the id of a wall/gran fix");
+  };
+  for (const std::string &wid : sticky_walls_) require_wall("sticky", wid);
   for (const auto &given : wall_friction_) {
-    const int f = modify->find_fix(given.first.c_str());
-    if (f < 0 || std::strncmp(modify->fix[f]->style, "wall/gran", 9) != 0)
-      deck_error(lmp, who(), "keyword 'wall_friction' value '" + given.first + "' is not the id of a wall/gran fix");
+    require_wall("wall_friction", given.first);
     if (std::find(sticky_walls_.begin(), sticky_walls_.end(), given.first) != sticky_walls_.end())
       deck_error(lmp, who(), "keyword 'wall_friction' value '" + given.first +
                                  "': the continuum sticks to this wall (keyword 'sticky'), so it has no friction");

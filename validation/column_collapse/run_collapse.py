@@ -57,13 +57,13 @@ def lube(a: np.ndarray) -> np.ndarray:
     return np.where(a < 1.8, lo, np.where(a > 2.8, hi, (1 - t) * 1.2 * 1.8 + t * 1.9 * 2.8 ** (2.0 / 3.0)))
 
 
-def final_state(workdir: Path, step_end: int | None = None) -> np.ndarray:
+def final_state(workdir: Path, step_end: int) -> np.ndarray:
     files = sorted(workdir.glob("final.*.txt"), key=lambda p: int(p.name.split(".")[1]))
     if not files:
         raise RuntimeError(f"{workdir}: no final.*.txt")
     # the deposit must be the configuration at the collapse's last step, not one written mid-flow
     step = int(files[-1].name.split(".")[1])
-    if step_end is not None and step != step_end:
+    if step != step_end:
         raise RuntimeError(f"{workdir}: {files[-1].name} is not the last step of the collapse ({step_end})")
     rows = []
     with files[-1].open() as f:
@@ -76,8 +76,11 @@ def final_state(workdir: Path, step_end: int | None = None) -> np.ndarray:
 
 
 def measure(workdir: Path, summary: dict) -> dict:
-    step_end = summary.get("step_end")
-    x, z, m = final_state(workdir, None if step_end is None else int(step_end)).T
+    if "step_end" not in summary:  # runs from before 2026-12-22 wrote their "final" file mid-flow
+        raise RuntimeError(f"{workdir}: no step_end in its summary: a run of the old deck, whose deposit "
+                           "was written mid-flow; run it again")
+    step_end = int(summary["step_end"])
+    x, z, m = final_state(workdir, step_end).T
     order = np.argsort(x)
     cum = np.cumsum(m[order]) / m.sum()
     front = float(x[order][np.searchsorted(cum, FRONT_MASS)])
@@ -89,7 +92,7 @@ def measure(workdir: Path, summary: dict) -> dict:
     return {"front_m": front, "runout": (front - L0) / L0, "profile_x": (0.5 * (edges[1:] + edges[:-1])).tolist(),
             "profile_h": height.tolist(), "a": summary["a"], "H0": summary["H0"], "natoms": summary["natoms"],
             "rho_bulk": summary["rho_bulk"], "t_collapse": summary["t_collapse"], "runout_of_mass_share": bulk,
-            **({"step_end": int(step_end)} if step_end is not None else {})}
+            "step_end": step_end}
 
 
 def run_one(out: Path, ratio: float, arm: str, rollfriction: float, cell: float, shear_friction: float,
