@@ -159,7 +159,7 @@ def test_silo_refuses_a_bedmode_it_does_not_have(tmp_path, bedmode):
             "-var", "deckdir", str(DECK_DIR), "-var", "outdir", str(tmp_path), "-var", "bedmode", bedmode]
     res = run(HYBRID, args, 2, tmp_path, timeout=60)
     assert res.returncode != 0, res.stdout + res.stderr
-    log = (tmp_path / "log.liggghts").read_text()
+    log = (tmp_path / "log.liggghts").read_text(errors="replace")
     assert f"SILO_ERROR: -var bedmode {bedmode} is not 0" in log
     assert "SILO_PHASE fill" not in log and not (tmp_path / "silo_wall.stl").exists()
 
