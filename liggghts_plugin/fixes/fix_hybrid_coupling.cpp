@@ -361,6 +361,9 @@ void FixHybridCoupling::init() {
     p.region = domain->find_region(const_cast<char *>(p.region_id.c_str()));
     if (p.region < 0) deck_error(lmp, who(), "keyword 'pin' value '" + p.region_id + "': the region no longer exists");
   }
+  if (material_->params().inertial && solver_params_.transfer != mpm::TransferScheme::APIC)
+    deck_error(lmp, who(), "keyword 'transfer' value 'picflip': material '" + material_id_ +
+                               "' has keyword 'inertial', whose shear rate is the points' APIC velocity gradient (transfer apic)");
   check_host_configuration();
   read_gravity();
   read_distribution();

@@ -58,6 +58,15 @@ FixMpmMaterial::FixMpmMaterial(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg) : F
         params_.h3 = a.real(kw, -1e3, 1e3);
         params_.hardening = true;
       }
+    } else if (kw == "inertial") {
+      // "inertial MU_LIMIT I0 DIAMETER GRAIN_DENSITY": the friction (friction or shear_friction, as mu_s)
+      // grows with the inertial number, mu(I) = mu_s + (MU_LIMIT - mu_s) I / (I0 + I) in plane-shear
+      // coefficients (Jop et al. 2006)
+      params_.mu_limit = a.real(kw, 0, std::sqrt(3.0), false, true);
+      params_.inertial_i0 = a.real(kw, 0, 1e30, true);
+      params_.grain_diameter = a.real(kw, 0, 1e30, true);
+      params_.grain_density = a.real(kw, 0, 1e30, true);
+      params_.inertial = true;
     } else if (kw == "volume_correction") {
       params_.volume_correction = a.yes_no(kw);
     } else {
@@ -68,6 +77,16 @@ FixMpmMaterial::FixMpmMaterial(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg) : F
   if (!have_youngs) a.fail("keyword 'youngs' is required (Young's modulus, Pa)");
   if (!have_friction && !params_.hardening)
     a.fail("keyword 'friction' (friction angle, deg) or 'shear_friction' (plane-shear friction coefficient) is required");
+  if (params_.inertial && params_.hardening) a.fail("keyword 'inertial' does not combine with 'hardening' (the friction is mu(I))");
+  if (params_.inertial && params_.cohesion > 0.0) a.fail("keyword 'inertial' does not combine with 'cohesion' > 0");
+  if (params_.inertial) {
+    const double mu_s = mpm::plane_shear_friction(params_.friction_angle_deg);
+    if (params_.mu_limit < mu_s) {
+      char v[160];
+      std::snprintf(v, sizeof v, "keyword 'inertial' value %g (mu at large I) is below the static friction %g", params_.mu_limit, mu_s);
+      a.fail(v);
+    }
+  }
   try {
     params_.validate();
   } catch (const mpm::ParameterError &e) {

@@ -74,6 +74,18 @@ void DruckerPragerParams::validate() const {
   }
   if (cohesion > 0.0 && !hardening && friction_angle_deg == 0.0)
     throw ParameterError("friction_angle", friction_angle_deg, "(0, 90) deg when cohesion > 0");
+  if (inertial) {
+    if (hardening) throw ParameterError("inertial", 1.0, "not with hardening (the friction is mu(I))");
+    if (cohesion > 0.0) throw ParameterError("cohesion", cohesion, "0 Pa with inertial");
+    const double mu_s = plane_shear_friction(friction_angle_deg);
+    if (!(mu_limit >= mu_s && mu_limit < std::sqrt(3.0)))
+      throw ParameterError("inertial mu_limit", mu_limit, "[mu_s, sqrt(3)) with mu_s " + std::to_string(mu_s));
+    if (!(inertial_i0 > 0.0) || !std::isfinite(inertial_i0)) throw ParameterError("inertial I0", inertial_i0, "(0, inf)");
+    if (!(grain_diameter > 0.0) || !std::isfinite(grain_diameter))
+      throw ParameterError("inertial diameter", grain_diameter, "(0, inf) m");
+    if (!(grain_density > 0.0) || !std::isfinite(grain_density))
+      throw ParameterError("inertial grain density", grain_density, "(0, inf) kg/m^3");
+  }
 }
 
 double friction_angle_for_plane_shear_deg(double mu) {
@@ -81,12 +93,27 @@ double friction_angle_for_plane_shear_deg(double mu) {
   return std::asin(3.0 * mu / (2.0 * std::sqrt(3.0) + mu)) * 180.0 / kPi;
 }
 
+double plane_shear_friction(double phi_deg) {
+  const double s = std::sin(phi_deg * kPi / 180.0);
+  return 2.0 * std::sqrt(3.0) * s / (3.0 - s);
+}
+
+namespace {
+// Klar et al.'s cone coefficient of the cone that yields in plane shear at coefficient mu: there
+// |s| = sqrt(2) tau and p = sigma_n on the cone |s| = 3 alpha p.
+double alpha_of_plane_shear(double mu) { return std::sqrt(2.0) * mu / 3.0; }
+}  // namespace
+
 DruckerPrager::DruckerPrager(const DruckerPragerParams &p) : p_(p) {
   p_.validate();
   mu_ = p.youngs / (2.0 * (1.0 + p.poisson));
   lambda_ = p.youngs * p.poisson / ((1.0 + p.poisson) * (1.0 - 2.0 * p.poisson));
   const double s = std::sin(p_.friction_angle_deg * kPi / 180.0);
   alpha_const_ = std::sqrt(2.0 / 3.0) * 2.0 * s / (3.0 - s);
+  if (p_.inertial) {
+    mu_static_ = plane_shear_friction(p_.friction_angle_deg);
+    alpha_limit_ = alpha_of_plane_shear(p_.mu_limit);
+  }
   apex_trace_const_ =
       p_.cohesion > 0.0 ? p_.cohesion / std::tan(p_.friction_angle_deg * kPi / 180.0) / bulk_modulus() : 0.0;
 }
@@ -102,6 +129,16 @@ double DruckerPrager::alpha(double q) const {
   if (!p_.hardening) return alpha_const_;
   const double s = std::sin(friction_angle_deg(q) * kPi / 180.0);
   return std::sqrt(2.0 / 3.0) * 2.0 * s / (3.0 - s);
+}
+
+double DruckerPrager::inertial_friction(double gdot, double pressure) const {
+  if (!(pressure > 0.0)) return p_.mu_limit;
+  const double I = gdot * p_.grain_diameter / std::sqrt(pressure / p_.grain_density);
+  return mu_static_ + (p_.mu_limit - mu_static_) * I / (p_.inertial_i0 + I);
+}
+
+double DruckerPrager::alpha_at_rate(double gdot, double pressure) const {
+  return alpha_of_plane_shear(inertial_friction(gdot, pressure));
 }
 
 namespace {
@@ -241,7 +278,7 @@ Sym3 exp_series(const Sym3 &A) {
 
 }  // namespace
 
-ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
+ReturnCase DruckerPrager::project_with_alpha(Mat3 &F, double &q, double &vc, Mat3 *tau, double alpha) const {
   // Small strains (|F F^T - I| <= 0.05, nearly every state of a granular continuum): the Hencky strain
   // tensor is log(F F^T)/2 by its series and the return is done on it directly, with F_new =
   // exp(eps_new - eps_trial) F (the two commute). No SVD, log or exp of principal values.
@@ -249,13 +286,13 @@ ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) con
   const Sym3 C{F.row(0).squaredNorm(), F.row(1).squaredNorm(), F.row(2).squaredNorm(), F.row(0).dot(F.row(1)),
                F.row(0).dot(F.row(2)),  F.row(1).dot(F.row(2))};
   // Frobenius norm >= spectral radius, which the series needs below 1
-  if ((C - Sym3::identity()).norm() > kSeriesRadius) return project_svd(F, q, vc, tau);
+  if ((C - Sym3::identity()).norm() > kSeriesRadius) return project_svd_with_alpha(F, q, vc, tau, alpha);
   const Sym3 e_trial = hencky_strain_series(C);
   const double shift = p_.volume_correction ? vc / 3.0 : 0.0;
   const Sym3 e = e_trial + Sym3::identity(shift);
   Sym3 e_new;
   double dq;
-  const ReturnCase rc = project_strain(e, apex_trace(q), alpha(q), lambda_, mu_, e_new, dq);
+  const ReturnCase rc = project_strain(e, apex_trace(q), alpha, lambda_, mu_, e_new, dq);
   q += dq;
   if (rc != ReturnCase::Elastic || shift != 0.0) {
     const Sym3 R = exp_series(e_new - e_trial);
@@ -272,12 +309,12 @@ ReturnCase DruckerPrager::project(Mat3 &F, double &q, double &vc, Mat3 *tau) con
   return rc;
 }
 
-ReturnCase DruckerPrager::project_svd(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
+ReturnCase DruckerPrager::project_svd_with_alpha(Mat3 &F, double &q, double &vc, Mat3 *tau, double alpha) const {
   const Principal f(F);
   const Vec3 e = f.eps + Vec3::Constant(p_.volume_correction ? vc / 3.0 : 0.0);
   Vec3 e_new;
   double dq;
-  const ReturnCase rc = project_strain(e, apex_trace(q), alpha(q), lambda_, mu_, e_new, dq);
+  const ReturnCase rc = project_strain(e, apex_trace(q), alpha, lambda_, mu_, e_new, dq);
   q += dq;
   if (p_.volume_correction) vc += f.eps.sum() - e_new.sum();
   if (rc != ReturnCase::Elastic || e_new != f.eps)
@@ -332,7 +369,7 @@ Mat3 DruckerPrager::elastic_state_from_cauchy(const Mat3 &sigma_in, double q, bo
   if (!kirchhoff_scale(sc.sum(), kappa, J)) J = std::exp(1.0);
   Vec3 t = J * sc;  // principal Kirchhoff stresses
   const double t_apex = apex_trace(q) * kappa;  // c cot(phi), the apex in mean Kirchhoff stress
-  const double alpha_q = alpha(q);
+  const double alpha_q = p_.inertial ? alpha_limit_ : alpha(q);
   const double tm = t.sum() / 3.0;
   const Vec3 tdev = t - Vec3::Constant(tm);
   // Klar's criterion in stress: 2 mu |dev eps| + 3 kappa alpha (tr eps - tr_apex) <= 0, i.e.

@@ -35,6 +35,9 @@ Solver::Solver(const SolverParams &params, const DruckerPragerParams &material, 
       grid_(params.origin, params.h, ghost_layer_nodes(params.kernel, params.h, params.migration_margin)),
       exchange_(dec) {
   params_.validate();
+  // mu(I) reads each point's velocity gradient from its affine matrix, which PIC/FLIP leaves at zero.
+  if (material.inertial && params_.transfer != TransferScheme::APIC)
+    throw ParameterError("transfer", static_cast<double>(params_.transfer), "APIC (0) with a mu(I) material");
   grid_.set_subdomain(dec_);
 }
 
@@ -350,6 +353,23 @@ void Solver::grid_to_particles(ParticleViews &p, double dt) {
     apic ? g2p<LinearHat, true>(p, dt) : g2p<LinearHat, false>(p, dt);
 }
 
+// With mu(I) the cone of each point follows its inertial number, from the velocity gradient g2p left in C
+// (APIC) and the pressure of the point's last stress (an explicit lag of one continuum step).
+double Solver::cone_alpha(const ParticleViews &p, std::size_t n, double q) const {
+  if (!material_.params().inertial) return material_.alpha(q);
+  const double *C = p.C[n];
+  double dd = 0.0;
+  const double tr = (C[0] + C[4] + C[8]) / 3.0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const double d = 0.5 * (C[3 * a + b] + C[3 * b + a]) - (a == b ? tr : 0.0);
+      dd += d * d;
+    }
+  const double *tau = p.tau[n];
+  const double pressure = -(tau[0] + tau[4] + tau[8]) / 3.0;
+  return material_.alpha_at_rate(std::sqrt(2.0 * dd), pressure);
+}
+
 void Solver::return_mapping(ParticleViews &p) {
   const bool plastic = params_.plasticity;
   for (std::size_t n = 0; n < p.count; ++n) {
@@ -360,7 +380,7 @@ void Solver::return_mapping(ParticleViews &p) {
       double &q = p.hardening.valid() ? *p.hardening[n] : dummy_q;
       double &vc = p.volume_correction.valid() ? *p.volume_correction[n] : dummy_vc;
       Mat3 tau;
-      material_.project(F, q, vc, &tau);
+      material_.project_with_alpha(F, q, vc, &tau, cone_alpha(p, n, q));
       Fm = F;
       Eigen::Map<RowMat3>(p.tau[n]) = tau;
     } else {

@@ -162,6 +162,72 @@ TEST(DruckerPrager, SteadyPlaneShearStressRatio) {
   EXPECT_THROW(mpm::friction_angle_for_plane_shear_deg(std::sqrt(3.0)), mpm::ParameterError);
 }
 
+mpm::DruckerPragerParams mu_of_i(double mu_s, double mu_limit, double i0) {
+  mpm::DruckerPragerParams p = test_fixtures::granular(1e6, 1500, mpm::friction_angle_for_plane_shear_deg(mu_s));
+  p.inertial = true;
+  p.mu_limit = mu_limit;
+  p.inertial_i0 = i0;
+  p.grain_diameter = 0.003;
+  p.grain_density = 2500;
+  return p;
+}
+
+TEST(DruckerPrager, InertialFrictionIsMuOfI) {
+  const mpm::DruckerPrager law(mu_of_i(0.36, 0.60, 0.3));
+  const double p = 400.0, d = 0.003, rho_s = 2500;
+  const double gdot_at_i0 = 0.3 * std::sqrt(p / rho_s) / d;  // I = I0
+  EXPECT_NEAR(law.inertial_friction(0.0, p), 0.36, 1e-12);
+  EXPECT_NEAR(law.inertial_friction(gdot_at_i0, p), 0.48, 1e-12);
+  EXPECT_NEAR(law.inertial_friction(1e9, p), 0.60, 1e-6);
+  EXPECT_NEAR(law.inertial_friction(gdot_at_i0, 0.0), 0.60, 1e-12);  // no pressure: the largest friction
+  // The same I at four times the pressure needs twice the rate.
+  EXPECT_NEAR(law.inertial_friction(2.0 * gdot_at_i0, 4.0 * p), 0.48, 1e-12);
+  // The cone of mu(I) is the cone a constant-friction material of that plane-shear coefficient has.
+  const mpm::DruckerPrager constant(test_fixtures::granular(1e6, 1500, mpm::friction_angle_for_plane_shear_deg(0.48)));
+  EXPECT_NEAR(law.alpha_at_rate(gdot_at_i0, p), constant.alpha(0.0), 1e-12);
+  EXPECT_NEAR(mpm::plane_shear_friction(mpm::friction_angle_for_plane_shear_deg(0.48)), 0.48, 1e-12);
+
+  auto bad = mu_of_i(0.36, 0.30, 0.3);  // mu_limit below mu_s
+  EXPECT_THROW(mpm::DruckerPrager{bad}, mpm::ParameterError);
+  bad = mu_of_i(0.36, 0.60, 0.0);
+  EXPECT_THROW(mpm::DruckerPrager{bad}, mpm::ParameterError);
+  bad = mu_of_i(0.36, 0.60, 0.3);
+  bad.grain_diameter = 0.0;
+  EXPECT_THROW(mpm::DruckerPrager{bad}, mpm::ParameterError);
+  bad = mu_of_i(0.36, 0.60, 0.3);
+  bad.hardening = true;
+  EXPECT_THROW(mpm::DruckerPrager{bad}, mpm::ParameterError);
+}
+
+// Steady plane shear at a fixed rate, the cone set each step from the rate and the last stress's
+// pressure as the solver does: the stress ratio is mu(I) of the pressure it settles at, which differs
+// between rates.
+TEST(DruckerPrager, InertialPlaneShearYieldsAtMuOfTheRate) {
+  const mpm::DruckerPrager law(mu_of_i(0.36, 0.60, 0.3));
+  std::vector<double> ratios;
+  for (const double gdot : {0.0, 50.0, 500.0}) {
+    // the same strain path at every rate (shear strain 2 in steps of 2e-4); the rate sets the cone only
+    Mat3 F = Mat3::Identity() * std::pow(0.9999, 1.0 / 3.0);
+    Mat3 step = Mat3::Identity();
+    step(0, 1) = 2e-4;
+    Mat3 tau = law.kirchhoff(F);
+    double q = 0, vc = 0;
+    for (int n = 0; n < 10000; ++n) {
+      F = step * F;
+      law.project_with_alpha(F, q, vc, &tau, law.alpha_at_rate(gdot, -tau.trace() / 3.0));
+    }
+    const Mat3 sigma = law.cauchy(F);
+    const double pressure = -sigma.trace() / 3.0;
+    const double expected = law.inertial_friction(gdot, pressure);
+    EXPECT_NEAR(sigma(0, 1) / -sigma(1, 1), expected, 2e-3 * expected) << "gdot " << gdot;
+    EXPECT_GT(q, 1.0);
+    ratios.push_back(sigma(0, 1) / -sigma(1, 1));
+  }
+  EXPECT_NEAR(ratios[0], 0.36, 1e-3);
+  EXPECT_GT(ratios[1], ratios[0] + 0.01);
+  EXPECT_GT(ratios[2], ratios[1] + 0.01);
+}
+
 TEST(DruckerPrager, HardeningRaisesTheFrictionAngleWithPlasticShear) {
   auto p = sand();
   p.hardening = true;

@@ -359,3 +359,37 @@ TEST(Solver, SubcycledGridUpdateMatchesOneLongStep) {
 }
 
 }  // namespace
+
+// mu(I): each point's cone comes from its own velocity gradient (C, after g2p) and the pressure of its
+// last stress; PIC/FLIP, which leaves C at zero, is refused.
+TEST(Solver, InertialConeReadsEachPointsRateAndPressure) {
+  mpm::DruckerPragerParams m = material();
+  m.friction_angle_deg = mpm::friction_angle_for_plane_shear_deg(0.36);
+  m.inertial = true;
+  m.mu_limit = 0.6;
+  m.inertial_i0 = 0.3;
+  m.grain_diameter = 0.003;
+  m.grain_density = 2500;
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  mpm::Solver solver(sp, m, single_rank_box());
+  mpm::ParticleStore store;
+  const double x[3] = {0.5, 0.5, 0.5}, v[3] = {0, 0, 0};
+  store.add(x, v, 1.0, 1e-3);
+  store.add(x, v, 1.0, 1e-3);
+  auto p = store.views();
+  const double gdot = 40.0, pressure = 900.0;
+  double *C = p.C[1], *tau = p.tau[1];
+  C[1] = gdot;  // simple shear dv_x/dy, plus a spin and a dilation that carry no shear rate
+  C[0] = C[4] = C[8] = 5.0;
+  C[5] = 3.0;
+  C[7] = -3.0;
+  for (int d = 0; d < 3; ++d) tau[4 * d] = -pressure;
+  const mpm::DruckerPrager &law = solver.material();
+  EXPECT_NEAR(solver.cone_alpha(p, 0, 0.0), law.alpha_at_rate(0.0, 0.0), 1e-14);  // no stress: mu_limit
+  EXPECT_NEAR(solver.cone_alpha(p, 1, 0.0), law.alpha_at_rate(gdot, pressure), 1e-14);
+  EXPECT_GT(law.inertial_friction(gdot, pressure), 0.37);
+  EXPECT_LT(law.inertial_friction(gdot, pressure), 0.59);
+  sp.transfer = mpm::TransferScheme::PicFlip;
+  EXPECT_THROW(mpm::Solver(sp, m, single_rank_box()), mpm::ParameterError);
+}

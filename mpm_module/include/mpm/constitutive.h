@@ -23,6 +23,15 @@ struct DruckerPragerParams {
   bool hardening = false;            ///< phi(q) = h0 + (h1 q - h3) exp(-h2 q) [deg], q = accumulated plastic shear
   double h0 = 35.0, h1 = 9.0, h2 = 0.2, h3 = 10.0;
   bool volume_correction = false;    ///< Tampubolon et al. 2017: remembers volume gained at the cone tip
+  /// Rate dependence, the mu(I) law of Jop et al. 2006 in plane-shear coefficients: the cone's friction
+  /// at a point is mu(I) = mu_s + (mu_limit - mu_s) I / (I0 + I), I = gdot d / sqrt(p / rho_s) its
+  /// inertial number (gdot = sqrt(2 D':D'), p the mean pressure), with mu_s the plane-shear coefficient of
+  /// friction_angle_deg. Not with hardening or cohesion.
+  bool inertial = false;
+  double mu_limit = 0.0;             ///< mu at I -> inf, >= mu_s, < sqrt(3)
+  double inertial_i0 = 0.0;          ///< I0, > 0
+  double grain_diameter = 0.0;       ///< d [m], > 0
+  double grain_density = 0.0;        ///< rho_s [kg/m^3], the grains' material (not the bulk), > 0
 
   /// Throws ParameterError naming the first parameter out of range.
   void validate() const;
@@ -35,6 +44,8 @@ struct DruckerPragerParams {
 /// (3 - sin(phi)), that is sin(phi) = 3 mu / (2 sqrt(3) + mu). Throws ParameterError unless
 /// 0 <= mu < sqrt(3) (phi below 90 deg).
 double friction_angle_for_plane_shear_deg(double mu);
+/// The inverse: the plane-shear coefficient 2 sqrt(3) sin(phi) / (3 - sin(phi)) of friction angle phi [deg].
+double plane_shear_friction(double phi_deg);
 
 /// Which branch of the return mapping applied.
 enum class ReturnCase { Elastic, Cone, Tip };
@@ -54,6 +65,10 @@ class DruckerPrager {
   double friction_angle_deg(double q) const;
   /// Klar et al.'s cone coefficient alpha = sqrt(2/3) 2 sin(phi) / (3 - sin(phi)).
   double alpha(double q) const;
+  /// With params().inertial: the plane-shear coefficient mu(I) at shear rate gdot = sqrt(2 D':D') [1/s]
+  /// and mean pressure p [Pa] (p <= 0: mu_limit), and the cone coefficient alpha of it.
+  double inertial_friction(double gdot, double pressure) const;
+  double alpha_at_rate(double gdot, double pressure) const;
 
   /// Hencky strain energy density per reference volume, psi = mu |eps|^2 + lambda/2 (tr eps)^2.
   double energy(const Mat3 &F) const;
@@ -68,14 +83,23 @@ class DruckerPrager {
   /// increment; vc is the volume-correction state (untouched unless volume_correction is on).
   ReturnCase project(Mat3 &F, double &q, double &vc) const { return project(F, q, vc, nullptr); }
   /// As project(), and writes the Kirchhoff stress of the projected F to *tau (one SVD for both).
-  ReturnCase project(Mat3 &F, double &q, double &vc, Mat3 *tau) const;
+  ReturnCase project(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
+    return project_with_alpha(F, q, vc, tau, alpha(q));
+  }
+  /// As project(), on a cone of coefficient alpha instead of alpha(q) (alpha_at_rate(), for mu(I)).
+  ReturnCase project_with_alpha(Mat3 &F, double &q, double &vc, Mat3 *tau, double alpha) const;
 
   /// The same projection through the SVD of F, valid at any strain. project() uses it above
   /// |F F^T - I| = 0.05 and its own series form (same result to ~1e-12) below.
-  ReturnCase project_svd(Mat3 &F, double &q, double &vc, Mat3 *tau) const;
+  ReturnCase project_svd(Mat3 &F, double &q, double &vc, Mat3 *tau) const {
+    return project_svd_with_alpha(F, q, vc, tau, alpha(q));
+  }
+  ReturnCase project_svd_with_alpha(Mat3 &F, double &q, double &vc, Mat3 *tau, double alpha) const;
 
   /// Inverse of the law: the symmetric elastic stretch whose Cauchy stress is sigma (after projecting
   /// sigma onto the yield surface at hardening state q when it lies outside). *projected tells which.
+  /// With mu(I) the surface is that of mu_limit, the largest friction any rate gives: a state the
+  /// grains carried while flowing is kept, and the first return mapping applies its rate.
   Mat3 elastic_state_from_cauchy(const Mat3 &sigma, double q, bool *projected = nullptr) const;
   /// Inverse of Hencky elasticity alone (no yield surface): the symmetric stretch with Cauchy stress sigma.
   /// Throws ParameterError for a mean tension no elastic state can carry.
@@ -89,6 +113,8 @@ class DruckerPrager {
   DruckerPragerParams p_;
   double mu_, lambda_;
   double alpha_const_;     ///< alpha without hardening (sin() once, not per point and step)
+  double mu_static_ = 0.0;   ///< with mu(I): mu_s, the plane-shear coefficient of friction_angle_deg
+  double alpha_limit_ = 0.0;  ///< with mu(I): alpha of mu_limit
   double apex_trace_const_;  ///< strain trace of the cone apex without hardening
 };
 

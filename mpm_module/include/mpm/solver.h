@@ -90,6 +90,9 @@ class Solver {
   void grid_to_particles(ParticleViews &p, double dt);
   /// Projects F onto the yield surface (when plasticity is on) and refreshes the Kirchhoff stress tau.
   void return_mapping(ParticleViews &p);
+  /// The cone coefficient of point n at hardening state q: the material's, or with mu(I) that of the
+  /// point's inertial number (velocity gradient from C, pressure from its last stress tau).
+  double cone_alpha(const ParticleViews &p, std::size_t n, double q) const;
   /// x += dt v.
   void advect(ParticleViews &p, double dt);
 
