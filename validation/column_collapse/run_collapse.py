@@ -15,9 +15,10 @@ Writes results/validation/column_collapse/collapse.json, a copy in validation/co
 validation/column_collapse/collapse.png. --rollfriction X gives grains and walls rolling resistance in
 both arms, --cell H the hybrid's grid spacing, --shear-friction MU the continuum's friction as the
 grains' plane-shear coefficient (validation/simple_shear/shear_friction.py) instead of 22 deg,
---wall-friction MU the continuum's friction on the walls (floor_friction.py measures the grains'), --arms and
---ratios choose the runs (arm mpm: the continuum alone, the whole column pinned continuum); the outputs
-then get the suffixes _rfX, _hHmm, _muMU and _fwMU; --seed S another insertion seed (_seedS). The deposit is the configuration at the collapse's
+--wall-friction MU the continuum's friction on the walls (floor_friction.py measures the grains'),
+--depth L the hybrid's coupling depth, --walls discrete grains along the floor and walls, --arms and --ratios choose the runs (arm mpm: the continuum
+alone, the whole column pinned continuum); the outputs then get the suffixes _rfX, _hHmm, _muMU,
+_depthLmm, _wallsdiscrete and _fwMU; --seed S another insertion seed (_seedS). The deposit is the configuration at the collapse's
 last step (the summary's step_end; a file from any other step is refused).
 """
 from __future__ import annotations
@@ -96,13 +97,14 @@ def measure(workdir: Path, summary: dict) -> dict:
 
 
 def run_one(out: Path, ratio: float, arm: str, rollfriction: float, cell: float, shear_friction: float,
-            wall_friction: float, seed: int) -> tuple[str, dict]:
+            wall_friction: float, seed: int, depth: float = 0.018, walls: str = "continuum") -> tuple[str, dict]:
     key = f"a{ratio:g}_{arm}"
     workdir = out / key
     hybrid = arm != "dem"
     exe = "liggghts-hybrid" if hybrid else "liggghts"
     variables = {"a": ratio, "outdir": workdir, "seed": seed, "hybrid": int(hybrid), "rollfriction": rollfriction,
-                 "cell": cell, "mpmonly": int(arm == "mpm"), "mucont": shear_friction, "muwall": wall_friction}
+                 "cell": cell, "mpmonly": int(arm == "mpm"), "mucont": shear_friction, "muwall": wall_friction,
+                 "depth": depth, "wallzones": walls}
     run = run_deck(exe, DECK, workdir, np=1, variables=variables, summary_tag="COLLAPSE_SUMMARY").check()
     row = {"ratio": ratio, "hybrid": hybrid, "arm": arm, "wall_s": run.wall_s, **measure(workdir, run.summary)}
     if hybrid:
@@ -127,6 +129,10 @@ def main() -> int:
     ap.add_argument("--wall-friction", type=float, default=0.0,
                     help="the continuum's friction on the walls (fix hybrid/coupling wall_friction), as the grains' "
                          "floor traction (input_scripts/collapse/floor_friction.in) measures it; 0 = the contact coefficient")
+    ap.add_argument("--walls", choices=["continuum", "discrete"], default="continuum",
+                    help="the hybrid oracle's walls: the continuum meets the floor and walls, or grains line them")
+    ap.add_argument("--depth", type=float, default=0.018,
+                    help="the hybrid's coupling depth below the free surface [m] (the deck's depth; 6 d)")
     ap.add_argument("--seed", type=int, default=SEED, help="insertion seed (a prime); another column of the same grains")
     ap.add_argument("--arms", nargs="+", choices=["dem", "hybrid", "mpm"], default=["dem", "hybrid"])
     args = ap.parse_args()
@@ -135,6 +141,10 @@ def main() -> int:
         suffix += f"_h{1000 * args.cell:g}mm"
     if args.shear_friction > 0:
         suffix += f"_mu{args.shear_friction:g}"
+    if args.depth != 0.018:
+        suffix += f"_depth{1000 * args.depth:g}mm"
+    if args.walls != "continuum":
+        suffix += f"_walls{args.walls}"
     if args.wall_friction > 0:
         suffix += f"_fw{args.wall_friction:g}"
     if args.seed != SEED:
@@ -148,7 +158,7 @@ def main() -> int:
             if arm in args.arms and f"a{r:g}_{arm}" not in rows]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         for key, row in pool.map(lambda ra: run_one(args.out, *ra, args.rollfriction, args.cell, args.shear_friction,
-                                                    args.wall_friction, args.seed),
+                                                    args.wall_friction, args.seed, args.depth, args.walls),
                                  todo):
             rows[key] = row
             db.write_text(json.dumps(rows, indent=2) + "\n")
@@ -186,6 +196,8 @@ def main() -> int:
                  + (f", rolling friction {args.rollfriction:g}" if args.rollfriction > 0 else "")
                  + f", cells {args.cell / D:g} d"
                  + (f", continuum shear_friction {args.shear_friction:g}" if args.shear_friction > 0 else ", continuum 22 deg")
+                 + (f", coupling depth {args.depth / D:g} d" if args.depth != 0.018 else "")
+                 + (f", walls {args.walls}" if args.walls != "continuum" else "")
                  + (f", wall_friction {args.wall_friction:g}" if args.wall_friction > 0 else ""))
     fig.tight_layout()
     fig.savefig(here / f"collapse{suffix}.png", dpi=120)

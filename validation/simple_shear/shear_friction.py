@@ -65,14 +65,17 @@ def tractions(workdir: Path, summary: dict) -> dict:
             "mu_t": (top / sigma).tolist()}
 
 
-def run_one(out: Path, rolling: float, seed: int) -> dict:
-    key = f"dem_rf{rolling:g}_s{seed}"
+def run_one(out: Path, rolling: float, seed: int, vplate: float | None = None) -> dict:
+    """One DEM run of the deck; vplate other than the deck's 0.05 m/s adds _vV to the run's key."""
+    key = f"dem_rf{rolling:g}_s{seed}" + (f"_v{vplate:g}" if vplate is not None else "")
     workdir = out / key
     workdir.mkdir(parents=True, exist_ok=True)
     deck = workdir / DECK.name  # a copy: LIGGGHTS reads its input as it goes
     shutil.copyfile(DECK, deck)
-    run = run_deck("liggghts", deck, workdir, np=2, summary_tag="SHEAR_SUMMARY",
-                   variables={"outdir": workdir, "seed": seed, "rollfriction": rolling}).check()
+    variables = {"outdir": workdir, "seed": seed, "rollfriction": rolling}
+    if vplate is not None:
+        variables["vplate"] = vplate
+    run = run_deck("liggghts", deck, workdir, np=2, summary_tag="SHEAR_SUMMARY", variables=variables).check()
     row = {"key": key, "rollfriction": rolling, "seed": seed, "wall_s": run.wall_s, **run.summary}
     print(f"{key}: done ({run.wall_s:.0f} s wall)", flush=True)
     return row

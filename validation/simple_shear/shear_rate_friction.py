@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import shutil
 import sys
 from pathlib import Path
 
@@ -38,25 +37,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from liggghts_hybrid.runs import run_deck  # noqa: E402
 from run_shear import DECK, SEEDS, profile  # noqa: E402
-from shear_friction import tractions  # noqa: E402
+from shear_friction import run_one, tractions  # noqa: E402
 
 ROLLING = 0.2
 SPEEDS = (0.01, 0.025, 0.15)  # m/s; 0.05 comes from shear_friction.json
 RHO_S = 2500.0
-
-
-def run_one(out: Path, vplate: float, seed: int) -> dict:
-    key = f"dem_rf{ROLLING:g}_s{seed}_v{vplate:g}"
-    workdir = out / key
-    workdir.mkdir(parents=True, exist_ok=True)
-    deck = workdir / DECK.name  # a copy: LIGGGHTS reads its input as it goes
-    shutil.copyfile(DECK, deck)
-    run = run_deck("liggghts", deck, workdir, np=2, summary_tag="SHEAR_SUMMARY",
-                   variables={"outdir": workdir, "seed": seed, "rollfriction": ROLLING, "vplate": vplate}).check()
-    print(f"{key}: done ({run.wall_s:.0f} s wall)", flush=True)
-    return {"key": key, "rollfriction": ROLLING, "seed": seed, "wall_s": run.wall_s, **run.summary}
 
 
 def measure(workdir: Path, row: dict) -> dict:
@@ -97,7 +83,7 @@ def main() -> int:
     for v in args.speeds:
         key = f"dem_rf{ROLLING:g}_s{SEEDS[0]}_v{v:g}"
         if key not in rows:
-            rows[key] = run_one(args.out, v, SEEDS[0])
+            rows[key] = run_one(args.out, ROLLING, SEEDS[0], v)
             db.write_text(json.dumps(rows, indent=2) + "\n")
     runs = {k: measure(args.out / k, r) for k, r in rows.items()}
     here = Path(__file__).resolve().parent
