@@ -40,7 +40,7 @@ CASES = {
     "inertial_i0_zero": ("friction 30", "friction 30 inertial 0.8 0 0.003 2500",
                          ["fix sand mpm/material", "keyword 'inertial' value '0' is outside"]),
     "inertial_missing_value": ("friction 30", "friction 30 inertial 0.8 0.3 0.003",
-                               ["fix sand mpm/material", "keyword 'inertial'"]),
+                               ["fix sand mpm/material", "keyword 'inertial' needs a value"]),
     "inertial_with_hardening": ("friction 30", "hardening 35 9 0.2 10 inertial 0.8 0.3 0.003 2500",
                                 ["fix sand mpm/material", "keyword 'inertial' does not combine with 'hardening'"]),
     "inertial_with_picflip": ("friction 30\nfix     hyb all hybrid/coupling material sand cell 0.01 ppc 2",
