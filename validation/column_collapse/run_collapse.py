@@ -4,8 +4,9 @@
 input_scripts/collapse/collapse.in: a column of length L0 = 20 d (d = 3 mm) against a back wall,
 periodic thickness 12 d, released by removing the gate; the silo's grains and contacts (no rolling
 friction). Plain DEM on stock liggghts, the hybrid on liggghts-hybrid -var hybrid 1 (distance oracle,
-depth 6 d, half band 1 d, window 6 d, cells of 4 d, walls continuum, continuum friction angle 22 deg as
-in the silo). Both from the same insertion seed, np 1, two runs at a time.
+depth 6 d, half band 1 d, window 6 d, cells of 4 d, grains along the floor and walls (the oracle's walls
+discrete, the deck's default since 2026-12-22), continuum friction angle 22 deg as in the silo). Both
+from the same insertion seed, np 1, two runs at a time.
 Measured from the last configuration: the front x_f behind which 99.5 % of the mass (grains and
 material points) lies, the runout (x_f - L0)/L0, and the deposit's height profile (mass per bin of
 4 d, one grid cell, over rho_bulk W 4 d). Target: hybrid runout within 10 % of DEM. Shown with the Lube et al. (2005)
@@ -16,9 +17,10 @@ validation/column_collapse/collapse.png. --rollfriction X gives grains and walls
 both arms, --cell H the hybrid's grid spacing, --shear-friction MU the continuum's friction as the
 grains' plane-shear coefficient (validation/simple_shear/shear_friction.py) instead of 22 deg,
 --wall-friction MU the continuum's friction on the walls (floor_friction.py measures the grains'),
---depth L the hybrid's coupling depth, --walls discrete grains along the floor and walls, --arms and --ratios choose the runs (arm mpm: the continuum
-alone, the whole column pinned continuum); the outputs then get the suffixes _rfX, _hHmm, _muMU,
-_depthLmm, _wallsdiscrete and _fwMU; --seed S another insertion seed (_seedS). The deposit is the configuration at the collapse's
+--depth L the hybrid's coupling depth, --walls continuum the continuum on the floor and walls instead
+of grains, --arms and --ratios choose the runs (arm mpm: the continuum alone, the whole column pinned
+continuum); the outputs get the suffixes _rfX, _hHmm, _muMU, _depthLmm, _wallsdiscrete (so the default
+has it; walls continuum, the files before 2026-12-22, has none) and _fwMU; --seed S another insertion seed (_seedS). The deposit is the configuration at the collapse's
 last step (the summary's step_end; a file from any other step is refused).
 """
 from __future__ import annotations
@@ -97,7 +99,7 @@ def measure(workdir: Path, summary: dict) -> dict:
 
 
 def run_one(out: Path, ratio: float, arm: str, rollfriction: float, cell: float, shear_friction: float,
-            wall_friction: float, seed: int, depth: float = 0.018, walls: str = "continuum") -> tuple[str, dict]:
+            wall_friction: float, seed: int, depth: float = 0.018, walls: str = "discrete") -> tuple[str, dict]:
     key = f"a{ratio:g}_{arm}"
     workdir = out / key
     hybrid = arm != "dem"
@@ -129,12 +131,16 @@ def main() -> int:
     ap.add_argument("--wall-friction", type=float, default=0.0,
                     help="the continuum's friction on the walls (fix hybrid/coupling wall_friction), as the grains' "
                          "floor traction (input_scripts/collapse/floor_friction.in) measures it; 0 = the contact coefficient")
-    ap.add_argument("--walls", choices=["continuum", "discrete"], default="continuum",
-                    help="the hybrid oracle's walls: the continuum meets the floor and walls, or grains line them")
+    ap.add_argument("--walls", choices=["continuum", "discrete"], default="discrete",
+                    help="the hybrid oracle's walls: grains line the floor and walls (the deck's default), or the "
+                         "continuum meets them (outputs without the suffix _wallsdiscrete)")
     ap.add_argument("--depth", type=float, default=0.018,
                     help="the hybrid's coupling depth below the free surface [m] (the deck's depth; 6 d)")
     ap.add_argument("--seed", type=int, default=SEED, help="insertion seed (a prime); another column of the same grains")
     ap.add_argument("--arms", nargs="+", choices=["dem", "hybrid", "mpm"], default=["dem", "hybrid"])
+    ap.add_argument("--merge", action="store_true",
+                    help="keep the rows of this suffix's validation JSON whose run directory is not in --out (they are "
+                         "not run again; their profiles are not stored, so not plotted): adds ratios to a stored set")
     args = ap.parse_args()
     suffix = f"_rf{args.rollfriction:g}" if args.rollfriction > 0 else ""
     if args.cell != 0.012:
@@ -154,6 +160,12 @@ def main() -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     db = args.out / "collapse.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
+    here = Path(__file__).resolve().parent
+    stored = here / f"collapse{suffix}.json"
+    if args.merge and stored.exists():
+        for key, row in json.loads(stored.read_text()).items():
+            if key not in rows and not (args.out / key).exists():
+                rows[key] = row
     todo = [(r, arm) for r in sorted(args.ratios, reverse=True) for arm in ("dem", "hybrid", "mpm")
             if arm in args.arms and f"a{r:g}_{arm}" not in rows]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
@@ -163,11 +175,11 @@ def main() -> int:
             rows[key] = row
             db.write_text(json.dumps(rows, indent=2) + "\n")
     for key, row in rows.items():  # measured again from the stored configurations (cheap)
-        row.update(measure(args.out / key, row))
+        if (args.out / key).exists():
+            row.update(measure(args.out / key, row))
     db.write_text(json.dumps(rows, indent=2) + "\n")
-    here = Path(__file__).resolve().parent
     small = {k: {kk: vv for kk, vv in v.items() if not kk.startswith("profile")} for k, v in rows.items()}
-    (here / f"collapse{suffix}.json").write_text(json.dumps(small, indent=2) + "\n")
+    stored.write_text(json.dumps(small, indent=2) + "\n")
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
     aa = np.linspace(0.3, 4.5, 100)
@@ -186,7 +198,7 @@ def main() -> int:
     for i, ratio in enumerate(RATIOS):
         for arm, ls in (("dem", "-"), ("hybrid", "--"), ("mpm", ":")):
             r = rows.get(f"a{ratio:g}_{arm}")
-            if r:
+            if r and "profile_x" in r:
                 ax2.plot(np.array(r["profile_x"]) / L0, np.array(r["profile_h"]) / L0, ls, color=f"C{i}",
                          label=f"a {ratio:g} {names[arm]}")
     ax2.set_xlabel("x / L0")
@@ -197,7 +209,7 @@ def main() -> int:
                  + f", cells {args.cell / D:g} d"
                  + (f", continuum shear_friction {args.shear_friction:g}" if args.shear_friction > 0 else ", continuum 22 deg")
                  + (f", coupling depth {args.depth / D:g} d" if args.depth != 0.018 else "")
-                 + (f", walls {args.walls}" if args.walls != "continuum" else "")
+                 + f", walls {args.walls}"
                  + (f", wall_friction {args.wall_friction:g}" if args.wall_friction > 0 else ""))
     fig.tight_layout()
     fig.savefig(here / f"collapse{suffix}.png", dpi=120)

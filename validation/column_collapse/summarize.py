@@ -111,7 +111,7 @@ def main() -> int:
     ax1.legend(fontsize=8)
     ax2.set_xlabel("a = H0 / L0")
     ax2.set_ylabel("hybrid - DEM [% of DEM's runout]")
-    ax2.legend(fontsize=8)
+    ax2.legend(fontsize=7, loc="upper center")
     fig.suptitle(f"Column collapse, every column of {args.prefix} (one marker per insertion seed)")
     fig.tight_layout()
     fig.savefig(HERE / "collapse_summary.png", dpi=120)
