@@ -5,7 +5,7 @@ input_scripts/collapse/collapse.in: a column of length L0 = 20 d (d = 3 mm) agai
 periodic thickness 12 d, released by removing the gate; the silo's grains and contacts (no rolling
 friction). Plain DEM on stock liggghts, the hybrid on liggghts-hybrid -var hybrid 1 (distance oracle,
 depth 6 d, half band 1 d, window 6 d, cells of 4 d, grains along the floor and walls (the oracle's walls
-discrete, the deck's default since 2026-12-22), continuum friction angle 22 deg as in the silo). Both
+discrete, the deck's default since 2026-12-24), continuum friction angle 22 deg as in the silo). Both
 from the same insertion seed, np 1, two runs at a time.
 Measured from the last configuration: the front x_f behind which 99.5 % of the mass (grains and
 material points) lies, the runout (x_f - L0)/L0, and the deposit's height profile (mass per bin of
@@ -20,7 +20,7 @@ grains' plane-shear coefficient (validation/simple_shear/shear_friction.py) inst
 --depth L the hybrid's coupling depth, --walls continuum the continuum on the floor and walls instead
 of grains, --arms and --ratios choose the runs (arm mpm: the continuum alone, the whole column pinned
 continuum); the outputs get the suffixes _rfX, _hHmm, _muMU, _depthLmm, _wallsdiscrete (so the default
-has it; walls continuum, the files before 2026-12-22, has none) and _fwMU; --seed S another insertion seed (_seedS). The deposit is the configuration at the collapse's
+has it; walls continuum has none) and _fwMU; --seed S another insertion seed (_seedS). The deposit is the configuration at the collapse's
 last step (the summary's step_end; a file from any other step is refused).
 """
 from __future__ import annotations
