@@ -53,6 +53,12 @@ BULK_SHARES = (0.8, 0.9, 0.95, 0.99)
 BIN = 4 * D  # profile bins one grid cell wide: material points sit h / 2 apart, finer bins alias them
 
 
+def walls_tag(walls: str) -> str:
+    """The output suffix of the hybrid oracle's wall choice: walls continuum, the files from before grains
+    lined the walls by default, carry none."""
+    return "" if walls == "continuum" else f"_walls{walls}"
+
+
 def lube(a: np.ndarray) -> np.ndarray:
     """Lube et al. 2005, quasi-2D; linear interpolation of the two branches between a = 1.8 and 2.8."""
     lo, hi = 1.2 * a, 1.9 * a ** (2.0 / 3.0)
@@ -99,7 +105,7 @@ def measure(workdir: Path, summary: dict) -> dict:
 
 
 def run_one(out: Path, ratio: float, arm: str, rollfriction: float, cell: float, shear_friction: float,
-            wall_friction: float, seed: int, depth: float = 0.018, walls: str = "discrete") -> tuple[str, dict]:
+            wall_friction: float, seed: int, depth: float, walls: str) -> tuple[str, dict]:
     key = f"a{ratio:g}_{arm}"
     workdir = out / key
     hybrid = arm != "dem"
@@ -149,8 +155,7 @@ def main() -> int:
         suffix += f"_mu{args.shear_friction:g}"
     if args.depth != 0.018:
         suffix += f"_depth{1000 * args.depth:g}mm"
-    if args.walls != "continuum":
-        suffix += f"_walls{args.walls}"
+    suffix += walls_tag(args.walls)
     if args.wall_friction > 0:
         suffix += f"_fw{args.wall_friction:g}"
     if args.seed != SEED:
@@ -162,12 +167,14 @@ def main() -> int:
     rows = json.loads(db.read_text()) if db.exists() else {}
     here = Path(__file__).resolve().parent
     stored = here / f"collapse{suffix}.json"
+    # rows of the validation JSON without a run folder here: reported and plotted, never written to db,
+    # whose rows all have their folder
+    kept = {}
     if args.merge and stored.exists():
-        for key, row in json.loads(stored.read_text()).items():
-            if key not in rows and not (args.out / key).exists():
-                rows[key] = row
+        kept = {key: row for key, row in json.loads(stored.read_text()).items()
+                if key not in rows and not (args.out / key).exists()}
     todo = [(r, arm) for r in sorted(args.ratios, reverse=True) for arm in ("dem", "hybrid", "mpm")
-            if arm in args.arms and f"a{r:g}_{arm}" not in rows]
+            if arm in args.arms and f"a{r:g}_{arm}" not in rows and f"a{r:g}_{arm}" not in kept]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         for key, row in pool.map(lambda ra: run_one(args.out, *ra, args.rollfriction, args.cell, args.shear_friction,
                                                     args.wall_friction, args.seed, args.depth, args.walls),
@@ -175,9 +182,9 @@ def main() -> int:
             rows[key] = row
             db.write_text(json.dumps(rows, indent=2) + "\n")
     for key, row in rows.items():  # measured again from the stored configurations (cheap)
-        if (args.out / key).exists():
-            row.update(measure(args.out / key, row))
+        row.update(measure(args.out / key, row))
     db.write_text(json.dumps(rows, indent=2) + "\n")
+    rows = {**kept, **rows}
     small = {k: {kk: vv for kk, vv in v.items() if not kk.startswith("profile")} for k, v in rows.items()}
     stored.write_text(json.dumps(small, indent=2) + "\n")
 

@@ -26,7 +26,7 @@ import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from run_collapse import RATIOS, SEED, lube  # noqa: E402
+from run_collapse import RATIOS, SEED, lube, walls_tag  # noqa: E402
 
 TARGET = 0.10
 WALLS = ("discrete", "continuum")
@@ -34,7 +34,7 @@ WALLS = ("discrete", "continuum")
 
 def columns(prefix: str, walls: str) -> list[dict]:
     """Every (seed, ratio) with both arms, from the files of one configuration and one wall choice."""
-    tag = "_wallsdiscrete" if walls == "discrete" else ""
+    tag = walls_tag(walls)
     pattern = re.compile(re.escape(prefix + tag) + r"(?:_seed(\d+))?\.json$")
     out = []
     for path in sorted(HERE.glob(f"{prefix}{tag}*.json")):
@@ -57,15 +57,17 @@ def columns(prefix: str, walls: str) -> list[dict]:
 def per_ratio(cols: list[dict]) -> dict:
     summary = {}
     for ratio in RATIOS:
-        errs = [c["error"] for c in cols if c["ratio"] == ratio]
-        if not errs:
+        sel = [c for c in cols if c["ratio"] == ratio]
+        if not sel:
             continue
-        sem = statistics.stdev(errs) / len(errs) ** 0.5 if len(errs) > 1 else float("nan")
-        bulk = [c["bulk_shift"] for c in cols if c["ratio"] == ratio]
-        summary[f"{ratio:g}"] = {"columns": len(errs), "mean_error": statistics.mean(errs), "sem": sem,
+        errs = [c["error"] for c in sel]
+        # one column has no scatter to give: null in the JSON, no error bar
+        sem = statistics.stdev(errs) / len(errs) ** 0.5 if len(errs) > 1 else None
+        summary[f"{ratio:g}"] = {"columns": len(sel), "a_mean": statistics.mean(c["a"] for c in sel),
+                                 "mean_error": statistics.mean(errs), "sem": sem,
                                  "within_target": sum(abs(e) <= TARGET for e in errs), "errors": errs,
-                                 "mean_bulk_shift": statistics.mean(bulk),
-                                 "mean_dem_bulk": statistics.mean(c["dem_bulk"] for c in cols if c["ratio"] == ratio)}
+                                 "mean_bulk_shift": statistics.mean(c["bulk_shift"] for c in sel),
+                                 "mean_dem_bulk": statistics.mean(c["dem_bulk"] for c in sel)}
     return summary
 
 
@@ -92,14 +94,13 @@ def main() -> int:
         ax1.plot([c["a"] for c in cols], [c["hybrid"] for c in cols], style, mfc="none", label=label)
         ax2.plot([c["a"] for c in cols], [100 * c["error"] for c in cols], style, mfc="none", label=label)
         means = result[walls]["per_ratio"]
-        a_mean = [statistics.mean(c["a"] for c in cols if c["ratio"] == float(r)) for r in means]
-        ax2.errorbar(a_mean, [100 * s["mean_error"] for s in means.values()],
-                     yerr=[100 * s["sem"] if s["columns"] > 1 else 0.0 for s in means.values()],
+        ax2.errorbar([s["a_mean"] for s in means.values()], [100 * s["mean_error"] for s in means.values()],
+                     yerr=[100 * s["sem"] if s["sem"] is not None else 0.0 for s in means.values()],
                      fmt=style[1] + "-", color=style[0], label=f"{label}: mean +- s.e.m.")
         print(f"walls {walls}:")
         for r, s in means.items():
             errs = " / ".join(f"{100 * e:+.1f}" for e in s["errors"])
-            sem = f" +- {100 * s['sem']:.1f}" if s["columns"] > 1 else ""
+            sem = f" +- {100 * s['sem']:.1f}" if s["sem"] is not None else ""
             print(f"  a {r}: {s['columns']} columns, {errs} %, mean {100 * s['mean_error']:+.1f}{sem} %, "
                   f"{s['within_target']} of {s['columns']} within {100 * TARGET:g} %; 80 % of the mass: "
                   f"{s['mean_bulk_shift']:+.3f} L0 against DEM's {s['mean_dem_bulk']:.3f}")
