@@ -59,9 +59,10 @@ def main() -> int:
     ap.add_argument("--redo", type=int, nargs="*", default=[], metavar="D0_OVER_d",
                     help="run the hybrid again at these D0/d (after a change of the deck's zones); DEM is reused")
     ap.add_argument("--ratios", type=int, nargs="+", default=list(RATIOS), metavar="D0_OVER_d")
-    ap.add_argument("--mpm-every", type=int, default=1,
-                    help="host steps per continuum step of the hybrid (mpm_every); > 1 writes its own table "
-                         "validation_mpm_everyK.json and plot")
+    ap.add_argument("--mpm-every", type=int, default=0,
+                    help="host steps per continuum step of the hybrid (mpm_every); 0 = the deck's choice (3 at "
+                         "cells of 4 d), written to validation_mpm_every_deck.json; K > 1 to validation_mpm_everyK.json; "
+                         "1 to validation.json (the first table)")
     ap.add_argument("--dem-rates", type=Path, default=None,
                     help="a validation.json whose DEM rates stand in for DEM runs missing here (then no curve "
                          "error: it needs the DEM's time series)")
@@ -83,7 +84,9 @@ def main() -> int:
     ap.add_argument("--tag", default="", help="appended to the table's and the plot's names (a new code state)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    tag = "" if args.mpm_every == 1 else f"_mpm_every{args.mpm_every}"
+    if args.mpm_every < 0:
+        ap.error(f"--mpm-every {args.mpm_every}: must be >= 0")
+    tag = {0: "_mpm_every_deck", 1: ""}.get(args.mpm_every, f"_mpm_every{args.mpm_every}")
     if args.shear_friction is not None:
         tag += f"_mu{args.shear_friction:g}"
     if args.held_control:
@@ -196,7 +199,8 @@ def main() -> int:
     axes[1].set_ylabel("hybrid / DEM rate - 1 [%]")
     axes[1].legend(fontsize=7)
     fig.suptitle("Adaptive hybrid silo against plain DEM (30 614 grains, np 2"
-                 + (f", continuum every {args.mpm_every} steps" if args.mpm_every > 1 else "")
+                 + (f", continuum every {args.mpm_every} steps" if args.mpm_every > 1
+                    else ", continuum at the deck's mpm_every" if args.mpm_every == 0 else "")
                  + ("" if args.shear_friction is None else f", continuum shear_friction {args.shear_friction:g}"
                     if args.shear_friction > 0 else ", continuum 22 deg") + ")",
                  fontsize=10)
