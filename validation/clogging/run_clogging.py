@@ -10,7 +10,8 @@ Hfill = 30 d (about 9 000 grains), five insertion seeds. Three variants per seed
 A run has clogged when no mass crossed the plane below the orifice during the last `--quiet` seconds
 and at least half of the filled mass is still in the silo. Runs go np 1, two at a time (2 cores).
 Writes results/validation/clogging/clogging.json, validation/clogging/clogging.json (a copy, small)
-and validation/clogging/clogging.png.
+and validation/clogging/clogging.png; with --tag T, results/validation/clogging/T/ and clogging_T.json, .png
+(the tag given with its leading underscore, as in run_validation.py).
 """
 from __future__ import annotations
 
@@ -37,8 +38,9 @@ SEEDS = (32452843, 15485863, 49979693, 67867979, 32452867)  # insertion seeds: p
 GEOMETRY = {"D0": 3 * D, "Ds": 18 * D, "Hfill": 30 * D, "dmean": D}
 VARIANTS = {
     "dem": ("liggghts", {}),
-    # measured with the continuum stepping at every host step (mpm_every 1)
-    "hybrid": ("liggghts-hybrid", {"hybrid": 1, "adaptive": 1, "mpmevery": 1}),
+    # the deck's defaults (sub-cycling, coupling depth); clogging.json holds the first table, measured with
+    # mpmevery 1 and depth 0.018 (the defaults then): --hybrid-var mpmevery=1 depth=0.018 reproduces it
+    "hybrid": ("liggghts-hybrid", {"hybrid": 1, "adaptive": 1}),
     "continuum": ("liggghts-hybrid", {"hybrid": 1, "allcont": 1, "cell": 1.5 * D, "mpmevery": 1}),
 }
 
@@ -56,8 +58,10 @@ def verdict(t: np.ndarray, m: np.ndarray, filled_kg: float, quiet_s: float) -> d
             "t_last_outflow_s": t_last, "t_end_s": t_end}
 
 
-def run_one(variant: str, seed: int, out: Path, tdischarge: float, quiet_s: float) -> dict:
+def run_one(variant: str, seed: int, out: Path, tdischarge: float, quiet_s: float, hybrid_vars: dict) -> dict:
     exe, extra = VARIANTS[variant]
+    if variant == "hybrid":
+        extra = {**extra, **hybrid_vars}
     workdir = out / f"{variant}_seed{seed}"
     tdis = tdischarge if variant != "continuum" else min(tdischarge, 0.5)
     variables = {"deckdir": DECK_DIR, "outdir": workdir, "seed": seed, "tdischarge": tdis, **GEOMETRY, **extra}
@@ -65,7 +69,8 @@ def run_one(variant: str, seed: int, out: Path, tdischarge: float, quiet_s: floa
     s = run.summary
     t, m = read_massflow(workdir / "massflow.txt")
     grains_kg = s.get("mass_filled", float("nan"))
-    row = {"variant": variant, "seed": seed, "exe": exe, "wall_s": run.wall_s, "natoms_filled": s.get("natoms_filled"),
+    row = {"variant": variant, "seed": seed, "exe": exe, "variables": {k: v for k, v in extra.items()},
+           "wall_s": run.wall_s, "natoms_filled": s.get("natoms_filled"),
            **verdict(t, m, grains_kg, quiet_s), "workdir": str(workdir)}
     print(f"{variant:9s} seed {seed}: {'CLOGGED' if row['clogged'] else 'flowing'} "
           f"discharged {row['discharged_kg'] * 1e3:.1f} g of {grains_kg * 1e3:.1f} g, "
@@ -101,19 +106,29 @@ def main() -> int:
     ap.add_argument("--quiet", type=float, default=0.3, help="no outflow for this long at the end = clogged [s]")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--hybrid-var", nargs="+", default=[], metavar="NAME=VALUE",
+                    help="deck variables of the hybrid variant beyond the deck's defaults")
+    ap.add_argument("--tag", default="", help="appended to the table's and the plot's names (a new code or deck state)")
     args = ap.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
-    db = args.out / "clogging.json"
+    hybrid_vars = {}
+    for item in args.hybrid_var:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            ap.error(f"--hybrid-var {item!r}: expected NAME=VALUE")
+        hybrid_vars[name] = value
+    out = args.out / args.tag.lstrip("_") if args.tag else args.out
+    out.mkdir(parents=True, exist_ok=True)
+    db = out / f"clogging{args.tag}.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
     todo = [(v, s) for s in SEEDS for v in args.variants if f"{v}_seed{s}" not in rows]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {pool.submit(run_one, v, s, args.out, args.tdischarge, args.quiet): f"{v}_seed{s}" for v, s in todo}
+        futures = {pool.submit(run_one, v, s, out, args.tdischarge, args.quiet, hybrid_vars): f"{v}_seed{s}" for v, s in todo}
         for fut, key in futures.items():
             rows[key] = fut.result()
             db.write_text(json.dumps(rows, indent=2) + "\n")
     here = Path(__file__).resolve().parent
-    (here / "clogging.json").write_text(json.dumps(rows, indent=2) + "\n")
-    plot(rows, here / "clogging.png")
+    (here / f"clogging{args.tag}.json").write_text(json.dumps(rows, indent=2) + "\n")
+    plot(rows, here / f"clogging{args.tag}.png")
     for variant in VARIANTS:
         sel = [r for r in rows.values() if r["variant"] == variant]
         if sel:
