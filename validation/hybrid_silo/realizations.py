@@ -86,13 +86,14 @@ def main() -> int:
     ap.add_argument("--np", type=int, default=2)
     ap.add_argument("--mpm-every", type=int, default=0, help="0 = the deck's choice (3 at cells of 4 d)")
     ap.add_argument("--dt-curve", type=float, default=0.001, help="time grid of the mean curves [s]")
+    ap.add_argument("--tag", default="", help="appended to the run folder's and the outputs' names (a new code or deck state)")
     ap.add_argument("--analyse-only", action="store_true",
                     help="run nothing: analyse the runs an earlier call left in --out")
     args = ap.parse_args()
     if len(args.dem_tclosed) < 2 or len(args.hybrid_trelax) < 2:
         ap.error("each arm needs at least two realizations")
     case = f"D0_{args.ratio}d_seed{args.seed}"
-    out = args.out / case
+    out = args.out / f"{case}{args.tag}"
     out.mkdir(parents=True, exist_ok=True)
     bed = (out / "settled.restart").resolve()
     common = {"D0": args.ratio * D, "dmean": D, "seed": args.seed, "tdischarge": args.tdischarge}
@@ -129,7 +130,7 @@ def main() -> int:
     hybrid_dem_pairs = [curve_deviation(t, m[i], m[j]) for i in np.flatnonzero(is_dem) for j in np.flatnonzero(~is_dem)]
     each_vs_mean_dem = {f"{a}_{knob:g}": curve_deviation(t, mean_dem, m[k]) for k, (a, knob, _) in enumerate(runs)}
     result = {
-        "case": case, "ratio": args.ratio, "seed": args.seed, "tdischarge_s": args.tdischarge, "np": args.np,
+        "case": case, "tag": args.tag, "ratio": args.ratio, "seed": args.seed, "tdischarge_s": args.tdischarge, "np": args.np,
         "runs": [{"arm": a, "knob_s": knob, "rate_kg_s": r.rate, "rate_err_kg_s": r.rate_err,
                   "wall_discharge_s": r.wall_discharge_s, "workdir": str(r.workdir)} for a, knob, r in runs],
         "dem_mean_rate_kg_s": wd_mean, "dem_mean_rate_err_kg_s": wd_err,
@@ -141,7 +142,7 @@ def main() -> int:
         "hybrid_dem_curve_deviations": hybrid_dem_pairs,
         "curve_deviation_from_mean_dem": each_vs_mean_dem,
     }
-    dest = REPO / "validation" / "hybrid_silo" / f"realizations_{case}.json"
+    dest = REPO / "validation" / "hybrid_silo" / f"realizations_{case}{args.tag}.json"
     dest.write_text(json.dumps(result, indent=2) + "\n")
 
     print(f"\n{case}: {len(rates['dem'])} DEM and {len(rates['hybrid'])} hybrid realizations from one bed")
@@ -181,7 +182,7 @@ def main() -> int:
     fig.suptitle(f"D0 = {args.ratio} d, seed {args.seed}: realizations from one bed (np {args.np}); "
                  f"mean rates {100 * diff:+.1f} +- {100 * diff_err:.1f} %", fontsize=10)
     fig.tight_layout()
-    png = REPO / "validation" / "hybrid_silo" / f"realizations_{case}.png"
+    png = REPO / "validation" / "hybrid_silo" / f"realizations_{case}{args.tag}.png"
     fig.savefig(png, dpi=130)
     print(f"wrote {dest} and {png}")
     return 0
