@@ -45,6 +45,7 @@ target_compile_options(liggghts_hybrid_warnings INTERFACE -Wall -Wextra)
 add_subdirectory(mpm_module)
 add_subdirectory(liggghts_plugin)
 add_subdirectory(benchmarks)
+add_subdirectory(validation)
 
 if(LIGGGHTS_HYBRID_BUILD_TESTS)
   find_package(GTest REQUIRED)

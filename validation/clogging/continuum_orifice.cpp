@@ -5,9 +5,8 @@
 // the mass more than 5 mm below the plate and the lowest point every 0.02 s. Run on purpose, not in CI.
 //
 //   python3 input_scripts/silo/make_silo_meshes.py --diameter 0.054 --orifice 0.018 --outdir /tmp/plate
-//   g++ -std=c++17 -O2 -Impm_module/include -I/usr/include/eigen3 validation/clogging/continuum_orifice.cpp \
-//       build/mpm_module/libmpm_module.a $(mpicxx --showme:compile) $(mpicxx --showme:link) -o /tmp/orifice
-//   /tmp/orifice CELL FRICTION_DEG HALF_WIDTH PLATE_STL [SECONDS] [FREE_BEHIND_CELLS]
+//   build/bin/continuum_orifice CELL FRICTION_DEG HALF_WIDTH PLATE_STL [SECONDS] [FREE_BEHIND_CELLS]
+// (tools/build builds it).
 //
 // HALF_WIDTH: the tube's and the block's half width [m] (0.018: the block covers the plate's middle; less
 // than the orifice's radius: a column inside the hole, nothing under it); PLATE_STL "none": no plate

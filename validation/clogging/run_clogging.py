@@ -69,7 +69,7 @@ def run_one(variant: str, seed: int, out: Path, tdischarge: float, quiet_s: floa
     s = run.summary
     t, m = read_massflow(workdir / "massflow.txt")
     grains_kg = s.get("mass_filled", float("nan"))
-    row = {"variant": variant, "seed": seed, "exe": exe, "variables": {k: v for k, v in extra.items()},
+    row = {"variant": variant, "seed": seed, "exe": exe, "variables": dict(extra),
            "wall_s": run.wall_s, "natoms_filled": s.get("natoms_filled"),
            **verdict(t, m, grains_kg, quiet_s), "workdir": str(workdir)}
     print(f"{variant:9s} seed {seed}: {'CLOGGED' if row['clogged'] else 'flowing'} "
