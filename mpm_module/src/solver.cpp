@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 
 #include "mpm/errors.h"
@@ -19,6 +20,9 @@ void SolverParams::validate() const {
   if (!(cfl > 0.0 && cfl <= 1.0)) throw ParameterError("cfl", cfl, "(0, 1]");
   if (!(migration_margin >= 0.0)) throw ParameterError("migration_margin", migration_margin, "[0, inf) m");
   if (!(local_damping >= 0.0 && local_damping < 1.0)) throw ParameterError("local_damping", local_damping, "[0, 1)");
+  // With APIC the points' velocity already is the grid's.
+  if (advect_with_grid_velocity && transfer != TransferScheme::PicFlip)
+    throw ParameterError("advect_with_grid_velocity", 1.0, "only with the PicFlip transfer");
 }
 
 int ghost_layer_nodes(KernelType kernel, double h, double margin) {
@@ -270,6 +274,11 @@ void Solver::g2p(ParticleViews &p, double dt) {
   // velocity gradient (D_p is singular for a point on a node).
   constexpr bool quadratic = W == 3;
   const double inv_D = 4.0 / (h * h);
+  double *grid_velocity = nullptr;
+  if (params_.advect_with_grid_velocity) {
+    grid_velocity_at_points_.resize(3 * p.count);
+    grid_velocity = grid_velocity_at_points_.data();
+  }
   const GridNode *nodes[W * W * W];  // the stencil's node addresses, kept as in p2g
   std::array<int, 3> nodes_base{};
   bool have_nodes = false;
@@ -333,6 +342,7 @@ void Solver::g2p(ParticleViews &p, double dt) {
     } else {
       for (int d = 0; d < 3; ++d) v[d] = flip * (v[d] + dvd[d]) + (1.0 - flip) * vpd[d];
       for (int e = 0; e < 9; ++e) C[e] = 0.0;
+      if (grid_velocity) for (int d = 0; d < 3; ++d) grid_velocity[3 * n + d] = vpd[d];
     }
     // Trial elastic F = (I + dt grad v) F.
     double *F = p.F[n];
@@ -390,6 +400,15 @@ void Solver::return_mapping(ParticleViews &p) {
 }
 
 void Solver::advect(ParticleViews &p, double dt) {
+  if (params_.advect_with_grid_velocity) {
+    if (grid_velocity_at_points_.size() != 3 * p.count)
+      throw std::logic_error("Solver::advect with advect_with_grid_velocity: grid_to_particles did not run on these " +
+                             std::to_string(p.count) + " points");
+    for (std::size_t n = 0; n < p.count; ++n)
+      for (int d = 0; d < 3; ++d) p.x[n][d] += dt * grid_velocity_at_points_[3 * n + d];
+    grid_velocity_at_points_.clear();  // one advect per grid_to_particles
+    return;
+  }
   for (std::size_t n = 0; n < p.count; ++n) {
     double *x = p.x[n];
     const double *v = p.v[n];

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "mpm/errors.h"
@@ -194,6 +195,96 @@ TEST(Transfers, PicFlipBlendLimits) {
       EXPECT_LT(max_change, 1e-14);
     }
   }
+}
+
+// advect_with_grid_velocity: the points move by dt times the grid's velocity at them (what PIC would give
+// them), and keep their own FLIP velocity for the next transfer.
+TEST(Transfers, GridAdvectionMovesPointsWithTheGridVelocity) {
+  auto run = [](double flip, bool grid_advection, std::vector<double> &x, std::vector<double> &v) {
+    mpm::SolverParams sp;
+    sp.h = 0.05;
+    sp.transfer = mpm::TransferScheme::PicFlip;
+    sp.flip_fraction = flip;
+    sp.advect_with_grid_velocity = grid_advection;
+    sp.plasticity = false;
+    mpm::Solver solver(sp, material(), single_rank_box());
+    mpm::ParticleStore store;
+    std::mt19937 rng(8);
+    fill_random(store, rng, 400);
+    auto p = store.views();
+    solver.step(p, 1e-3);
+    x.assign(p.x[0], p.x[0] + 3 * p.count);
+    v.assign(p.v[0], p.v[0] + 3 * p.count);
+  };
+  std::vector<double> x_pic, v_pic, x_flip, v_flip, x_grid, v_grid;
+  run(0.0, false, x_pic, v_pic);
+  run(1.0, false, x_flip, v_flip);
+  run(1.0, true, x_grid, v_grid);
+  double dx_grid = 0, dv_grid = 0, dx_flip = 0;
+  for (std::size_t i = 0; i < x_pic.size(); ++i) {
+    dx_grid = std::max(dx_grid, std::abs(x_grid[i] - x_pic[i]));
+    dv_grid = std::max(dv_grid, std::abs(v_grid[i] - v_flip[i]));
+    dx_flip = std::max(dx_flip, std::abs(x_flip[i] - x_pic[i]));
+  }
+  EXPECT_LT(dx_grid, 1e-15);   // positions as PIC's
+  EXPECT_LT(dv_grid, 1e-15);   // velocities as FLIP's
+  EXPECT_GT(dx_flip, 1e-4);    // random velocities: FLIP's own positions differ (1e-3 s at up to 1 m/s)
+}
+
+// Why the option exists: each APIC round trip smooths a velocity field that varies on the scale of a
+// cell, so its loss grows with the number of continuum steps, whatever their length. A shear field of
+// wavelength 4 h in a material too soft to matter over the run: after 1000 round trips APIC has lost most
+// of its kinetic energy; FLIP with grid advection keeps it.
+TEST(Transfers, CellScaleShearSurvivesManyRoundTripsOnlyWithFlip) {
+  auto kinetic_energy_kept = [](mpm::TransferScheme scheme) {
+    mpm::SolverParams sp;
+    sp.h = 0.05;
+    sp.transfer = scheme;
+    if (scheme == mpm::TransferScheme::PicFlip) {
+      sp.flip_fraction = 1.0;
+      sp.advect_with_grid_velocity = true;
+    }
+    sp.plasticity = false;
+    // E = 1 Pa: the shear wave's period (4 h / c_s, about 10 s) is 100 times the run
+    mpm::Solver solver(sp, test_fixtures::granular(1.0, 1000), single_rank_box());
+    mpm::ParticleStore store;
+    const double lo[3] = {0.4, 0.4, 0.2}, hi[3] = {0.6, 0.6, 0.8};  // 3 wavelengths across a column of 4 x 4 cells
+    mpm::seed_box(store, single_rank_box(), sp.origin, sp.h, 2, lo, hi, 1000);
+    auto p = store.views();
+    const double pi = std::acos(-1.0), wavelength = 4 * sp.h;
+    auto energy = [&] {
+      double e = 0;
+      for (std::size_t i = 0; i < p.count; ++i) e += 0.5 * *p.mass[i] * Eigen::Map<Eigen::Vector3d>(p.v[i]).squaredNorm();
+      return e;
+    };
+    for (std::size_t i = 0; i < p.count; ++i) p.v[i][0] = 0.01 * std::sin(2 * pi * p.x[i][2] / wavelength);
+    const double e0 = energy();
+    for (int step = 0; step < 1000; ++step) solver.step(p, 1e-4);
+    return energy() / e0;
+  };
+  const double apic = kinetic_energy_kept(mpm::TransferScheme::APIC);
+  const double flip_grid = kinetic_energy_kept(mpm::TransferScheme::PicFlip);
+  EXPECT_LT(apic, 0.5) << "APIC kept " << apic;
+  EXPECT_GT(flip_grid, 0.99) << "FLIP with grid advection kept " << flip_grid;
+}
+
+TEST(Transfers, GridAdvectionNeedsPicFlipAndAPrecedingGather) {
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  sp.advect_with_grid_velocity = true;
+  EXPECT_THROW(mpm::Solver(sp, material(), single_rank_box()), mpm::ParameterError);  // APIC
+  sp.transfer = mpm::TransferScheme::PicFlip;
+  mpm::Solver solver(sp, material(), single_rank_box());
+  mpm::ParticleStore store;
+  std::mt19937 rng(3);
+  fill_random(store, rng, 10);
+  auto p = store.views();
+  EXPECT_THROW(solver.advect(p, 1e-3), std::logic_error);
+  solver.particles_to_grid(p);
+  solver.grid_update(1e-3);
+  solver.grid_to_particles(p, 1e-3);
+  EXPECT_NO_THROW(solver.advect(p, 1e-3));
+  EXPECT_THROW(solver.advect(p, 1e-3), std::logic_error);  // a second advect would reuse stale velocities
 }
 
 // Internal forces are equal and opposite: they sum to zero on the grid for any stress state.

@@ -26,6 +26,12 @@ struct SolverParams {
   KernelType kernel = KernelType::QuadraticBSpline;
   TransferScheme transfer = TransferScheme::APIC;
   double flip_fraction = 0.95;   ///< PIC/FLIP blend: 0 = PIC, 1 = FLIP (PicFlip only)
+  /// PicFlip only: advect moves each point with the grid's (PIC) velocity at it, while the point keeps
+  /// its FLIP velocity for the next transfer (Fei et al. 2021). FLIP keeps the velocity differences
+  /// that each PIC or APIC round trip smooths away, whose loss acts as a viscosity of order h^2 per
+  /// continuum step and so grows with the number of steps; moving the points with the smooth grid
+  /// velocity keeps FLIP's noise out of their positions.
+  bool advect_with_grid_velocity = false;
   double gravity[3] = {0, 0, 0}; ///< [m/s^2]
   double cfl = 0.3;              ///< C in dt <= C h / (c + |v|max)
   double migration_margin = 0.0; ///< how far outside its subdomain a point may be before it migrates [m]
@@ -93,7 +99,8 @@ class Solver {
   /// The cone coefficient of point n at hardening state q: the material's, or with mu(I) that of the
   /// point's inertial number (velocity gradient from C, pressure from its last stress tau).
   double cone_alpha(const ParticleViews &p, std::size_t n, double q) const;
-  /// x += dt v.
+  /// x += dt v, or x += dt v_grid (the grid velocity grid_to_particles found at each point) with
+  /// advect_with_grid_velocity.
   void advect(ParticleViews &p, double dt);
 
   /// One full step; time advances by dt.
@@ -132,6 +139,7 @@ class Solver {
   std::vector<std::array<int32_t, SparseGrid::kBlockNodes>> wall_cache_;
   std::vector<CachedContact> wall_contacts_;
   Eigen::Vector3d wall_impulse_ = Eigen::Vector3d::Zero();
+  std::vector<double> grid_velocity_at_points_;  ///< 3 per point, from grid_to_particles to advect (advect_with_grid_velocity)
   double time_ = 0.0;
 };
 
