@@ -194,6 +194,8 @@ void FixHybridCoupling::parse(int narg, char **arg) {
                                                                    : mpm::TransferScheme::PicFlip;
     } else if (kw == "flip") {
       solver_params_.flip_fraction = a.real(kw, 0, 1);
+    } else if (kw == "advect") {
+      solver_params_.advect_with_grid_velocity = a.choice(kw, "points|grid") == 1;
     } else if (kw == "point_type") {
       point_type_ = a.integer(kw, 1, ntypes);
     } else if (kw == "twin") {
@@ -294,6 +296,8 @@ void FixHybridCoupling::parse(int narg, char **arg) {
   if (!any_twin) a.fail("keyword 'twin' is required: at least one 'twin BASE TWIN' pair of DEM types");
   if (!origin_given_)
     for (int d = 0; d < 3; ++d) solver_params_.origin[d] = domain->boxlo[d];
+  if (solver_params_.advect_with_grid_velocity && solver_params_.transfer != mpm::TransferScheme::PicFlip)
+    a.fail("keyword 'advect' value 'grid': only with 'transfer picflip' (with apic the points already move with the grid's velocity)");
   try {
     solver_params_.validate();
   } catch (const mpm::ParameterError &e) {
