@@ -3,21 +3,36 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 #include "error.h"
 #include "lammps.h"
+#include "universe.h"
 
 namespace liggghts_hybrid {
 
+namespace {
+// LIGGGHTS 3.8's Error::all and Error::one print, about one time in five (seeded by the clock), a "tip of
+// the day" that SpecialMessages::generate_message (error_special.h) returns as c_str() of a local
+// std::string: a dangling pointer, printed as a garbage line after the error. It is only made when the
+// version string holds "PUBLIC". error->all and error->one never return, so nothing reads the changed
+// string after this.
+void skip_host_tip_of_the_day(LAMMPS_NS::LAMMPS *lmp) {
+  if (char *p = std::strstr(lmp->universe->version, "PUBLIC")) *p = 'p';
+}
+}  // namespace
+
 void deck_error(LAMMPS_NS::LAMMPS *lmp, const std::string &who, const std::string &what) {
   const std::string msg = who + ": " + what;
+  skip_host_tip_of_the_day(lmp);
   lmp->error->all(FLERR, msg.c_str());
   std::abort();  // error->all does not return
 }
 
 void deck_error_one(LAMMPS_NS::LAMMPS *lmp, const std::string &who, const std::string &what) {
   const std::string msg = who + ": " + what;
+  skip_host_tip_of_the_day(lmp);
   lmp->error->one(FLERR, msg.c_str());
   std::abort();
 }
