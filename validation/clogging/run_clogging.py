@@ -58,10 +58,13 @@ def verdict(t: np.ndarray, m: np.ndarray, filled_kg: float, quiet_s: float) -> d
             "t_last_outflow_s": t_last, "t_end_s": t_end}
 
 
-def run_one(variant: str, seed: int, out: Path, tdischarge: float, quiet_s: float, hybrid_vars: dict) -> dict:
+def run_one(variant: str, seed: int, out: Path, tdischarge: float, quiet_s: float, hybrid_vars: dict,
+            continuum_vars: dict) -> dict:
     exe, extra = VARIANTS[variant]
     if variant == "hybrid":
         extra = {**extra, **hybrid_vars}
+    elif variant == "continuum":
+        extra = {**extra, **continuum_vars}
     workdir = out / f"{variant}_seed{seed}"
     tdis = tdischarge if variant != "continuum" else min(tdischarge, 0.5)
     variables = {"deckdir": DECK_DIR, "outdir": workdir, "seed": seed, "tdischarge": tdis, **GEOMETRY, **extra}
@@ -105,24 +108,32 @@ def main() -> int:
     ap.add_argument("--tdischarge", type=float, default=1.0, help="discharge time of DEM and hybrid [s]")
     ap.add_argument("--quiet", type=float, default=0.3, help="no outflow for this long at the end = clogged [s]")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--seeds", nargs="+", type=int, default=list(SEEDS), help="a subset of the five seeds")
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     ap.add_argument("--hybrid-var", nargs="+", default=[], metavar="NAME=VALUE",
                     help="deck variables of the hybrid variant beyond the deck's defaults")
+    ap.add_argument("--continuum-var", nargs="+", default=[], metavar="NAME=VALUE",
+                    help="deck variables of the all-continuum variant beyond its own (e.g. picflip=1 advectgrid=1)")
     ap.add_argument("--tag", default="", help="appended to the table's and the plot's names (a new code or deck state)")
     args = ap.parse_args()
-    hybrid_vars = {}
-    for item in args.hybrid_var:
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            ap.error(f"--hybrid-var {item!r}: expected NAME=VALUE")
-        hybrid_vars[name] = value
+    def deck_vars(items, option):
+        found = {}
+        for item in items:
+            name, sep, value = item.partition("=")
+            if not sep or not name:
+                ap.error(f"{option} {item!r}: expected NAME=VALUE")
+            found[name] = value
+        return found
+
+    hybrid_vars = deck_vars(args.hybrid_var, "--hybrid-var")
+    continuum_vars = deck_vars(args.continuum_var, "--continuum-var")
     out = args.out / args.tag.lstrip("_") if args.tag else args.out
     out.mkdir(parents=True, exist_ok=True)
     db = out / f"clogging{args.tag}.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
-    todo = [(v, s) for s in SEEDS for v in args.variants if f"{v}_seed{s}" not in rows]
+    todo = [(v, s) for s in args.seeds for v in args.variants if f"{v}_seed{s}" not in rows]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {pool.submit(run_one, v, s, out, args.tdischarge, args.quiet, hybrid_vars): f"{v}_seed{s}" for v, s in todo}
+        futures = {pool.submit(run_one, v, s, out, args.tdischarge, args.quiet, hybrid_vars, continuum_vars): f"{v}_seed{s}" for v, s in todo}
         for fut, key in futures.items():
             rows[key] = fut.result()
             db.write_text(json.dumps(rows, indent=2) + "\n")
