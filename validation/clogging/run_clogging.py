@@ -84,7 +84,7 @@ def run_one(variant: str, seed: int, out: Path, tdischarge: float, quiet_s: floa
 
 def plot(rows: dict, out_png: Path) -> None:
     variants = [v for v in VARIANTS if any(r["variant"] == v for r in rows.values())]
-    fig, axes = plt.subplots(1, len(variants), figsize=(4.5 * len(variants), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(variants), figsize=(max(6.5, 4.5 * len(variants)), 4), squeeze=False)
     for ax, variant in zip(axes[0], variants):
         for key, r in sorted(rows.items()):
             if r["variant"] != variant:

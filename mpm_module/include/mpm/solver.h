@@ -28,9 +28,9 @@ struct SolverParams {
   double flip_fraction = 0.95;   ///< PIC/FLIP blend: 0 = PIC, 1 = FLIP (PicFlip only)
   /// PicFlip only: advect moves each point with the grid's (PIC) velocity at it, while the point keeps
   /// its FLIP velocity for the next transfer (Fei et al. 2021). FLIP keeps the velocity differences
-  /// that each PIC or APIC round trip smooths away, whose loss acts as a viscosity of order h^2 per
-  /// continuum step and so grows with the number of steps; moving the points with the smooth grid
-  /// velocity keeps FLIP's noise out of their positions.
+  /// that each PIC or APIC round trip smooths away, a loss that acts as a viscosity proportional to
+  /// h^2/dt (APIC: about 5e-4 h^2/dt on a shear wave 4 cells long) and so grows with the number of
+  /// steps; moving the points with the smooth grid velocity keeps FLIP's noise out of their positions.
   bool advect_with_grid_velocity = false;
   double gravity[3] = {0, 0, 0}; ///< [m/s^2]
   double cfl = 0.3;              ///< C in dt <= C h / (c + |v|max)
