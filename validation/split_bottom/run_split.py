@@ -9,14 +9,15 @@ oracle gives the bulk to the continuum, so the bands cross it. Arms, all np 2, t
   dem            plain DEM on stock liggghts;
   hyb1_hXmm      liggghts-hybrid, distance oracle only (depth 4 d, half band 1 d, window 6 d);
   hyb2_hXmm_xiT  the same with oracle 2 (threshold T, floor 0.05 1/s, ell = d, shear_persist 4);
-with cells of X mm.
+with cells of X mm; a suffix _flipgrid runs the continuum with transfer picflip flip 1 advect grid.
 Measured from profile dumps over the last 0.5 s of 1 s of shear, in horizontal slices of 2 d: the
 mass-weighted vx of grains and material points against u = |y - Ly/2| (both bands folded onto one),
 fitted by v / v_split = (1 - erf((u - u_c) / w)) / 2. w is the band's width (for this profile the rate
 falls to 1/e of its peak at u_c +- w), u_c its centre (the splits lie at u = Ly/4 = 20 d). Target
 as for (d): the hybrid's width within +-2 d of DEM at every slice.
 Writes results/validation/split_bottom/split.json, a copy without raw profiles in
-validation/split_bottom/, and validation/split_bottom/split.png.
+validation/split_bottom/, and validation/split_bottom/split.png; with --tag T, results/.../T/splitT.json,
+validation/split_bottom/splitT.json and splitT.png (a new code or deck state next to the stored table).
 """
 from __future__ import annotations
 
@@ -107,6 +108,8 @@ def run_one(out: Path, key: str, seed: int) -> dict:
         cell = float(key.split("_h")[1].split("mm")[0]) / 1000.0  # key: ARM_hXmm[_xiT]_sSEED
         xi = float(key.split("_xi")[1].split("_")[0]) if "_xi" in key else 0.0
         exe, variables = "liggghts-hybrid", {"hybrid": 1, "cell": cell, "shear": xi}
+        if "_flipgrid" in key:  # key: ARM_hXmm[_xiT]_flipgrid_sSEED: transfer picflip flip 1 advect grid
+            variables.update({"picflip": 1, "advectgrid": 1})
     variables.update({"outdir": workdir, "seed": seed})
     workdir.mkdir(parents=True, exist_ok=True)
     deck = workdir / DECK.name
@@ -123,10 +126,11 @@ def main() -> int:
     ap.add_argument("--out", type=Path, default=REPO / "results" / "validation" / "split_bottom")
     ap.add_argument("--arms", nargs="+", default=["dem", "hyb1_h6mm", "hyb2_h6mm_xi2"])
     ap.add_argument("--seed", type=int, default=32452843)
+    ap.add_argument("--tag", default="", help="appended to the table's and the plot's names (a new code or deck state)")
     args = ap.parse_args()
-    args.out = args.out.resolve()
+    args.out = (args.out / args.tag.lstrip("_") if args.tag else args.out).resolve()
     args.out.mkdir(parents=True, exist_ok=True)
-    db = args.out / "split.json"
+    db = args.out / f"split{args.tag}.json"
     rows = json.loads(db.read_text()) if db.exists() else {}
     for arm in args.arms:
         key = f"{arm}_s{args.seed}"
@@ -140,7 +144,7 @@ def main() -> int:
     small = {k: {**{kk: vv for kk, vv in r.items() if kk != "slices"},
                  "slices": [{kk: vv for kk, vv in s.items() if kk not in ("u_d", "v")} for s in r["slices"]]}
              for k, r in rows.items()}
-    (here / "split.json").write_text(json.dumps(small, indent=2) + "\n")
+    (here / f"split{args.tag}.json").write_text(json.dumps(small, indent=2) + "\n")
 
     fig, (ax1, ax3, ax2) = plt.subplots(1, 3, figsize=(16, 5))
     for i, (key, row) in enumerate(sorted(rows.items())):
@@ -164,7 +168,7 @@ def main() -> int:
     ax2.legend(fontsize=8)
     fig.suptitle("Linear split-bottom cell (12 d x 80 d, layer about 16 d, v_split 0.05 m/s): the bands' width")
     fig.tight_layout()
-    fig.savefig(here / "split.png", dpi=120)
+    fig.savefig(here / f"split{args.tag}.png", dpi=120)
     for key, row in rows.items():
         line = f"{key}: " + ", ".join(f"{s['width_d']:.2f}" for s in row["slices"])
         dem = rows.get(f"dem_s{row['seed']}")  # the DEM of the same insertion seed
