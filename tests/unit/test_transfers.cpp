@@ -165,17 +165,27 @@ INSTANTIATE_TEST_SUITE_P(Kernels, TransferTest,
 
 // PIC/FLIP: PIC (flip 0) hands the grid's momentum back to the points exactly; FLIP (flip 1) with no
 // velocity change on the grid leaves every point's velocity as it was.
+// An elastic PIC/FLIP solver on the unit cube and 400 points with random velocities (the same for every
+// call).
+mpm::SolverParams picflip_params(double flip, bool grid_advection) {
+  mpm::SolverParams sp;
+  sp.h = 0.05;
+  sp.transfer = mpm::TransferScheme::PicFlip;
+  sp.flip_fraction = flip;
+  sp.advect_with_grid_velocity = grid_advection;
+  sp.plasticity = false;
+  return sp;
+}
+void fill_random_400(mpm::ParticleStore &store) {
+  std::mt19937 rng(8);
+  fill_random(store, rng, 400);
+}
+
 TEST(Transfers, PicFlipBlendLimits) {
   for (double flip : {0.0, 1.0}) {
-    mpm::SolverParams sp;
-    sp.h = 0.05;
-    sp.transfer = mpm::TransferScheme::PicFlip;
-    sp.flip_fraction = flip;
-    sp.plasticity = false;
-    mpm::Solver solver(sp, material(), single_rank_box());
+    mpm::Solver solver(picflip_params(flip, false), material(), single_rank_box());
     mpm::ParticleStore store;
-    std::mt19937 rng(8);
-    fill_random(store, rng, 400);
+    fill_random_400(store);
     auto p = store.views();
     std::vector<double> v0(p.v[0], p.v[0] + 3 * p.count);
     solver.particles_to_grid(p);
@@ -201,16 +211,9 @@ TEST(Transfers, PicFlipBlendLimits) {
 // them), and keep their own FLIP velocity for the next transfer.
 TEST(Transfers, GridAdvectionMovesPointsWithTheGridVelocity) {
   auto run = [](double flip, bool grid_advection, std::vector<double> &x, std::vector<double> &v) {
-    mpm::SolverParams sp;
-    sp.h = 0.05;
-    sp.transfer = mpm::TransferScheme::PicFlip;
-    sp.flip_fraction = flip;
-    sp.advect_with_grid_velocity = grid_advection;
-    sp.plasticity = false;
-    mpm::Solver solver(sp, material(), single_rank_box());
+    mpm::Solver solver(picflip_params(flip, grid_advection), material(), single_rank_box());
     mpm::ParticleStore store;
-    std::mt19937 rng(8);
-    fill_random(store, rng, 400);
+    fill_random_400(store);
     auto p = store.views();
     solver.step(p, 1e-3);
     x.assign(p.x[0], p.x[0] + 3 * p.count);
