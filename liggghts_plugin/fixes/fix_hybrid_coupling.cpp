@@ -167,7 +167,7 @@ std::string FixHybridCoupling::who() const { return std::string("fix ") + id + "
 
 void FixHybridCoupling::parse(int narg, char **arg) {
   DeckArgs a(lmp, who(), narg, arg, 3);
-  bool have_cell = false, train_tolerance_given = false;
+  bool have_cell = false, train_tolerance_given = false, flip_given = false;
   std::vector<std::string> oracle_keywords, shear_keywords;  // the latter mean something only with oracle 2
   // the oracle's positive parameters: lengths, the shear threshold and its rate floor
   const std::map<std::string, double *> oracle_lengths = {
@@ -194,6 +194,7 @@ void FixHybridCoupling::parse(int narg, char **arg) {
                                                                    : mpm::TransferScheme::PicFlip;
     } else if (kw == "flip") {
       solver_params_.flip_fraction = a.real(kw, 0, 1);
+      flip_given = true;
     } else if (kw == "advect") {
       solver_params_.advect_with_grid_velocity = a.choice(kw, "points|grid") == 1;
     } else if (kw == "point_type") {
@@ -296,6 +297,11 @@ void FixHybridCoupling::parse(int narg, char **arg) {
   if (!any_twin) a.fail("keyword 'twin' is required: at least one 'twin BASE TWIN' pair of DEM types");
   if (!origin_given_)
     for (int d = 0; d < 3; ++d) solver_params_.origin[d] = domain->boxlo[d];
+  if (flip_given && solver_params_.transfer != mpm::TransferScheme::PicFlip) {
+    std::ostringstream value;
+    value << solver_params_.flip_fraction;
+    a.fail("keyword 'flip' value '" + value.str() + "': only with 'transfer picflip' (apic has no FLIP fraction)");
+  }
   if (solver_params_.advect_with_grid_velocity && solver_params_.transfer != mpm::TransferScheme::PicFlip)
     a.fail("keyword 'advect' value 'grid': only with 'transfer picflip' (with apic the points already move with the grid's velocity)");
   try {

@@ -17,6 +17,7 @@ CASES = {
     "bad_weight": ("ppc 2", "ppc 2 hybrid_weight 1.5", ["fix hyb", "keyword 'hybrid_weight' value '1.5'"]),
     "bad_transfer": ("ppc 2", "ppc 2 transfer mls", ["fix hyb", "keyword 'transfer' value 'mls'"]),
     "bad_advect": ("ppc 2", "ppc 2 transfer picflip advect nodes", ["fix hyb", "keyword 'advect' value 'nodes' is not one of"]),
+    "flip_with_apic": ("ppc 2", "ppc 2 flip 0.5", ["fix hyb hybrid/coupling", "keyword 'flip' value '0.5'", "only with 'transfer picflip'"]),
     "advect_grid_with_apic": ("ppc 2", "ppc 2 advect grid",
                               ["fix hyb hybrid/coupling", "keyword 'advect' value 'grid'", "only with 'transfer picflip'"]),
     "missing_material_fix": ("material sand", "material nosuch",
