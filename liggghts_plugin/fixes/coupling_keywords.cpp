@@ -47,6 +47,7 @@ class Parser {
       h->second(kw);
     }
     derive_lengths();
+    if (k_.oracle_on && !given("depth")) derive_depth();
     check_required();
     check_oracle();
     check_conversions();
@@ -62,6 +63,7 @@ class Parser {
   void twin(const std::string &kw);
   void length(const std::string &kw, double *target);
   void derive_lengths();
+  void derive_depth();
   void report(const std::string &line) const;
   void check_required();
   void check_oracle();
@@ -231,7 +233,6 @@ void Parser::derive_lengths() {
   };
   by_default("cell", 4.0, &k_.solver.h);
   if (k_.oracle_on) {
-    by_default("depth", 4.0, &o.depth);
     by_default("half_thickness", 1.0, &o.half_thickness);
     by_default("window", 6.0, &o.window);
     if (o.shear_threshold > 0.0) by_default("shear_length", 1.0, &o.grain_length);
@@ -253,6 +254,20 @@ void Parser::derive_lengths() {
          << " (" << source << ")";
     report(line.str());
   }
+}
+
+// A cell is discrete when all its level-set nodes lie within L - delta of a surface. The first whole cell
+// beside a surface starts up to one cell from it and its farthest node lies (2r - 1)/(2r) of a cell further,
+// so L - delta >= (1 + (2r - 1)/(2r)) h keeps a whole discrete layer under every surface and wall (over an
+// outlet too) whatever the grid's alignment; at the default cell of 4d that is depth 8d.
+void Parser::derive_depth() {
+  mpm::OracleParams &o = k_.oracle;
+  const double r = o.refine, cells = 1.0 + (2.0 * r - 1.0) / (2.0 * r);
+  o.depth = o.half_thickness + cells * k_.solver.h;
+  std::ostringstream line;
+  line << "depth " << o.depth << " = half_thickness + " << cells
+       << " cell (default: a whole discrete cell layer under every surface, at any grid alignment)";
+  report(line.str());
 }
 
 void Parser::check_required() {

@@ -71,12 +71,12 @@ int reach_nodes(const OracleParams &p, double hl) {
   const double reach = p.shear_reach > 0.0 ? p.shear_reach : 2.0 * p.grain_length;
   return std::max(1, static_cast<int>(std::lround(reach / hl)));
 }
-// Oracle 2 gives discrete cells a hybrid rim, which needs the labels of the cells next to those a rank
-// queries: one more MPM cell of ghost nodes (and one node for an atom just outside its subdomain); its
+// Discrete cells get a hybrid rim, which needs the labels of the cells next to those a rank queries: one
+// more MPM cell of ghost nodes (and one node for an atom just outside its subdomain); oracle 2's
 // differences need the nodes within their reach.
 int ghost_width(const OracleParams &p, int window_nodes, int reach) {
   const bool shear = p.grain_length > 0.0 && p.rate_floor > 0.0;  // oracle 2 set up, whatever its threshold now
-  return std::max({window_nodes + 1, point_reach(p) + 1, p.refine, shear ? std::max(2 * p.refine + 1, reach) : 0});
+  return std::max({window_nodes + 1, point_reach(p) + 1, 2 * p.refine + 1, shear ? reach : 0});
 }
 int half_window(const OracleParams &p, double hl) {
   // (2m + 1) hl closest to the requested side
@@ -485,17 +485,13 @@ void ZoneOracle::label_cells() {
     next.emplace(kv.first, z);
   }
   flag_runs_.swap(runs);
-  if (!shear) {
-    labels_.swap(next);
-    return;
-  }
-  // The distance's labels are graded. Oracle 2's discrete cells are not: a flagged cell may lie next to
-  // continuum, where grains and continuum would meet uncoupled (grains fall into the continuum and it
-  // flows into them). So every continuum cell next to a discrete one (26 neighbours) is hybrid, and
-  // conversion gives it twins. Decided on the labels before this pass, so one pass, and the same on
-  // every rank: the ghost layer holds the neighbours of every cell a rank queries. A cell still continuum
-  // here was continuum by the distance alone (a flag only raises a label), so each rim cell is one more
-  // that oracle 2 changed.
+  // A discrete cell next to a continuum one is grains and continuum meeting uncoupled: the grains fall
+  // into the continuum, or it falls through them. Oracle 2's flags are not graded, and neither are the
+  // distance's labels when the band 2 delta is no wider than the level-set spacing (at cells of 4d and
+  // delta 1d a bed's floor layer went straight to continuum). So every continuum cell next to a discrete
+  // one (26 neighbours) is hybrid, and conversion gives it twins. Decided on the labels before this
+  // pass, so one pass, and the same on every rank: the ghost layer holds the neighbours of every cell a
+  // rank queries. With oracle 2 on, each rim cell counts as one it changed.
   std::vector<CellIndex> rim;
   for (const auto &kv : next) {
     if (kv.second != Zone::continuum) continue;
@@ -512,7 +508,7 @@ void ZoneOracle::label_cells() {
   }
   for (const CellIndex &c : rim) {
     next[c] = Zone::hybrid;
-    if (cell_centre_owned(c)) ++shear_promoted_owned_;
+    if (shear && cell_centre_owned(c)) ++shear_promoted_owned_;
   }
   labels_.swap(next);
 }

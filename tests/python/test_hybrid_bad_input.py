@@ -234,8 +234,14 @@ DERIVED = {
     "cell_default": ("cell 0.01 ", "", ["cell 0.016 = 4d (default), d = 0.004 (the mean of"]),
     "cell_in_diameters": ("cell 0.01 ", "cell 2.5d ", ["cell 0.01 = 2.5d, d = 0.004 (the mean of"]),
     "oracle_defaults": ("pin band hybrid", "pin band hybrid oracle distance distribution pdd seed 15485867",
-                        ["depth 0.016 = 4d (default), d = 0.004 (the number mean of distribution pdd)",
-                         "half_thickness 0.004 = 1d (default)", "window 0.024 = 6d (default)"]),
+                        ["half_thickness 0.004 = 1d (default), d = 0.004 (the number mean of distribution pdd)",
+                         "window 0.024 = 6d (default)",
+                         # the farthest level-set node of the first whole cell: 1 + 3/4 cell (0.01) from a surface
+                         "depth 0.0215 = half_thickness + 1.75 cell (default"]),
+    "oracle_depth_refine_1": ("pin band hybrid", "pin band hybrid oracle distance refine 1 distribution pdd "
+                              "seed 15485867", ["depth 0.019 = half_thickness + 1.5 cell (default"]),
+    "oracle_depth_given": ("pin band hybrid", "pin band hybrid oracle distance depth 3d distribution pdd "
+                           "seed 15485867", ["depth 0.012 = 3d, d = 0.004"]),
 }
 
 

@@ -260,17 +260,21 @@ def test_no_coupling_deck_has_the_plain_physics_on_stock_liggghts(tmp_path):
 
 
 def test_hybridized_deck_runs_under_the_hybrid_binary(tmp_path):
-    """The how-to's box settles as plain DEM, then the coupler converts the bottom of the bed: exit 0."""
+    """The how-to's column settles as plain DEM, then the coupler converts the bed's interior: exit 0."""
     res = hybridize([str(DECKS / "hybridize_box.in"), "-o", "hybrid.in"], tmp_path)
     assert res.returncode == 0, res.stderr
     out = run(HYBRID, ["-in", "hybrid.in", "-log", "none", "-var", "nhold", "300"], 1, tmp_path, timeout=170)
     assert out.returncode == 0, out.stdout[-3000:]
     assert "ERROR" not in out.stdout
-    converted = re.search(r"hybridize_coupling hybrid/coupling: step 8001: (\d+) grains homogenized into (\d+) new "
+    converted = re.search(r"hybridize_coupling hybrid/coupling: step 20001: (\d+) grains homogenized into (\d+) new "
                           r"material points", out.stdout)
     assert converted and int(converted.group(1)) > 0 and int(converted.group(2)) > 0, out.stdout[-3000:]
+    grains, points = int(converted.group(1)), int(converted.group(2))
     rows = log_rows(out)
-    assert rows[-1]["Step"] == 8300 and rows[-1]["Atoms"] > 1500  # the grains and the points
+    assert rows[-1]["Step"] == 20300
+    after = {r["Atoms"] for r in rows if r["Step"] > 20001}
+    # grains of continuum cells leave, those of hybrid cells stay as twins; nothing is lost after it
+    assert len(after) == 1 and 3000 - grains + points <= after.pop() < 3000 + points
 
 
 def test_deck_exclusions_are_twinned(tmp_path):

@@ -25,10 +25,10 @@
 /// with xi > shear_threshold at any dense node is discrete, and a discrete cell stays so while xi at any
 /// of its dense nodes exceeds shear_release x shear_threshold (velocity noise and the compaction of new
 /// grains must not flip cells each period: every flip is a conversion). With shear_persist N a cell goes
-/// discrete only after N updates in a row above the threshold: a band persists, a slip does not. Every
-/// cell that would be continuum next to a discrete cell (26 neighbours) is then hybrid: the distance's
-/// labels are graded, a flagged cell need not be, and grains must meet the continuum through coupled
-/// twins. Why this form: normalized by the local rate (method.md's first suggestion) or by any peak
+/// discrete only after N updates in a row above the threshold: a band persists, a slip does not.
+/// Rim: every cell that would be continuum next to a discrete cell (26 neighbours) is then hybrid, from
+/// either oracle: a flagged cell is not graded, nor are the distance's labels where the band 2 delta is
+/// no wider than the level-set spacing, and grains must meet the continuum through coupled twins. Why this form: normalized by the local rate (method.md's first suggestion) or by any peak
 /// within a fixed reach, the number does not decay in a band's exponential tails, where gdot and its
 /// Laplacian fall together (for v ~ tanh(z/b) the ratio tends to 4 (ell/b)^2), so whole flows would be
 /// flagged. By the mean rate it is the same for any shear

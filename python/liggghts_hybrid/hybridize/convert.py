@@ -393,24 +393,15 @@ class Converter:
         return f" every 1000 distribution {dist.arg(1)} seed {ENRICH_SEED}"
 
     def coupler_lines(self) -> list[str]:
-        tpls = list(self.templates().values())
-        radii = [self.template_value(t, "radius")[1] for t in tpls]
-        # LIGGGHTS 3.8's formulas have no max(a, b): the mean of the templates' radii
-        diameter = f"2*({'+'.join(f'({r})' for r in radii)})/{len(radii)}"
-        lines = ["# ---------------------------------------------------------------- hybridize: the coupling\n",
-                 f"variable hybridize_d equal {diameter}   # mean grain diameter (of the templates)\n",
-                 "variable hybridize_cell equal 4*${hybridize_d}\n",
-                 "variable hybridize_depth equal 4*${hybridize_d}\n",
-                 "variable hybridize_half equal 1*${hybridize_d}\n",
-                 "variable hybridize_window equal 6*${hybridize_d}\n"]
-        lines += self.material_lines(tpls[0])
+        # Lengths are the coupler's own defaults, in mean grain diameters d that it takes from the
+        # distribution (or the grains present) and prints at its definition: one rule, in one place.
+        lines = ["# ---------------------------------------------------------------- hybridize: the coupling\n"]
+        lines += self.material_lines(list(self.templates().values())[0])
         n, point = self.ntypes, 2 * self.ntypes + 1
         twins = " ".join(f"twin {t} {t + n}" for t in self.grains)
         pins = "".join(f" pin {region} {label}" for region, label in self.opt.pins)
-        lines.append(f"fix {COUPLING_ID} all hybrid/coupling material {self.material_id} cell ${{hybridize_cell}} "
-                     f"ppc 2 point_type {point} {twins} &\n"
-                     "    oracle distance depth ${hybridize_depth} half_thickness ${hybridize_half} "
-                     f"window ${{hybridize_window}} walls discrete{pins}{self.enrichment_keywords()}\n")
+        lines.append(f"fix {COUPLING_ID} all hybrid/coupling material {self.material_id} ppc 2 point_type {point} "
+                     f"{twins} &\n    oracle distance walls discrete{pins}{self.enrichment_keywords()}\n")
         return lines
 
     def material_lines(self, tpl: Command) -> list[str]:
