@@ -4,6 +4,7 @@
 #include <map>
 #include <sstream>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -47,6 +48,7 @@ class Parser {
       h->second(kw);
     }
     derive_lengths();
+    fit_cell_to_periodic_axes();
     if (k_.oracle_on && !given("depth")) derive_depth();
     check_required();
     check_oracle();
@@ -64,6 +66,7 @@ class Parser {
   void length(const std::string &kw, double *target);
   void derive_lengths();
   void derive_depth();
+  void fit_cell_to_periodic_axes();
   void report(const std::string &line) const;
   void check_required();
   void check_oracle();
@@ -254,6 +257,40 @@ void Parser::derive_lengths() {
          << " (" << source << ")";
     report(line.str());
   }
+}
+
+// A periodic axis must hold a whole number of cells. A cell in grain diameters (given as "4d" or by
+// default) is a rule of thumb, not a measure, so it is rounded to the nearest length that fits; a cell
+// given as a length is the user's, and the grid refuses it if it does not fit.
+void Parser::fit_cell_to_periodic_axes() {
+  bool in_d = false;
+  for (const InDiameters &l : in_diameters_) in_d |= l.keyword == "cell";
+  const LAMMPS_NS::Domain *domain = lmp_->domain;
+  double &h = k_.solver.h;
+  const double asked = h;
+  int first = -1;
+  for (int d = 0; d < 3 && in_d; ++d) {
+    if (!domain->periodicity[d]) continue;
+    const double length = domain->prd[d];
+    if (first < 0) {
+      first = d;
+      h = length / std::max(1L, std::lround(length / h));
+      continue;
+    }
+    const double n = length / h;
+    if (std::abs(n - std::lround(n)) > 1e-6 * n) {
+      std::ostringstream m;
+      m << "keyword 'cell' value " << asked << " (in grain diameters): the periodic axes " << first << " and " << d
+        << " (lengths " << domain->prd[first] << ", " << length << ") hold no common cell near it; give 'cell' as a "
+        << "length that divides both";
+      a_.fail(m.str());
+    }
+  }
+  if (first < 0 || h == asked) return;
+  std::ostringstream line;
+  line << "cell " << h << " (" << asked << " rounded so that the periodic axis " << first << ", length "
+       << domain->prd[first] << ", holds " << std::lround(domain->prd[first] / h) << " cells)";
+  report(line.str());
 }
 
 // A cell is discrete when all its level-set nodes lie within L - delta of a surface. The first whole cell

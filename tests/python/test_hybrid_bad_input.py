@@ -263,3 +263,13 @@ def test_mpm_every_auto_is_the_largest_stable_multiple(workdir):
     code, out = run_case(workdir, DECK, ZONES.replace("mpm_every ${mpmevery}", "", 1))
     assert code == 0, out[-2000:]
     assert f"fix hyb hybrid/coupling: mpm_every {k} (auto:" in out, out[-2000:]
+
+
+def test_cell_in_diameters_is_fitted_to_a_periodic_axis(workdir):
+    """x periodic over 0.042 m: the default cell 4d = 0.016 becomes 0.042 / 3 = 0.014, said so."""
+    deck = DECK.replace("boundary        f f f", "boundary        p f f", 1)
+    assert deck != DECK
+    code, out = run_case(workdir, deck, ZONES.replace("cell 0.01 ", "", 1))
+    assert code == 0, out[-2000:]
+    assert out.count("fix hyb hybrid/coupling: cell 0.014 (0.016 rounded so that the periodic axis 0, length "
+                     "0.042, holds 3 cells)") == 1, out[-2000:]

@@ -163,6 +163,25 @@ TEST(ZoneOracle, SlabLabelsFollowTheThresholds) {
     }
 }
 
+// A band 2 delta narrower than the level-set spacing: by distance alone the slab's cell next to a face
+// is discrete (nodes 0.43, 1.43 hl <= 1.5 hl) and the one above it continuum (2.43, 3.43 hl >= 2.3 hl),
+// grains on continuum with no twins between them. The rim makes the second one hybrid.
+TEST(ZoneOracle, DistanceLabelsGetAHybridRimToo) {
+  Elements e;
+  e.lattice(0.16, 0.16, 0.32, [](double, double, double) { return true; });
+  mpm::ZoneOracle oracle(params(1.9 * kHl, 0.4 * kHl), column_box());
+  auto in = e.input();
+  oracle.update(in);
+  using Z = mpm::Zone;
+  const Z expect[8] = {Z::discrete, Z::hybrid, Z::continuum, Z::continuum,
+                       Z::continuum, Z::continuum, Z::hybrid, Z::discrete};
+  for (int c = 0; c < 8; ++c)
+    for (int a = 0; a < 4; ++a) {
+      const double x[3] = {(a + 0.5) * kH, 0.02, (c + 0.5) * kH};
+      EXPECT_EQ(static_cast<int>(label_at(oracle, x)), static_cast<int>(expect[c])) << "cell " << c;
+    }
+}
+
 TEST(ZoneOracle, NoCellGoesStraightBetweenDiscreteAndContinuum) {
   const double L = 0.08, delta = 0.02;
   mpm::ZoneOracle oracle(params(L, delta), column_box());
