@@ -50,6 +50,11 @@ class Parser {
     derive_lengths();
     fit_cell_to_periodic_axes();
     if (k_.oracle_on && !given("depth")) derive_depth();
+    if (k_.oracle_on && !given("walls")) {
+      k_.oracle.walls_discrete = true;
+      report("walls discrete (default: grains along every wall, so that an opening in a wall and a flow along it "
+             "stay grains)");
+    }
     check_required();
     check_oracle();
     check_conversions();
@@ -286,7 +291,7 @@ void Parser::fit_cell_to_periodic_axes() {
       a_.fail(m.str());
     }
   }
-  if (first < 0 || h == asked) return;
+  if (first < 0 || std::abs(h - asked) <= 1e-9 * asked) return;
   std::ostringstream line;
   line << "cell " << h << " (" << asked << " rounded so that the periodic axis " << first << ", length "
        << domain->prd[first] << ", holds " << std::lround(domain->prd[first] / h) << " cells)";

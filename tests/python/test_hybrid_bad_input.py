@@ -237,7 +237,8 @@ DERIVED = {
                         ["half_thickness 0.004 = 1d (default), d = 0.004 (the number mean of distribution pdd)",
                          "window 0.024 = 6d (default)",
                          # the farthest level-set node of the first whole cell: 1 + 3/4 cell (0.01) from a surface
-                         "depth 0.0215 = half_thickness + 1.75 cell (default"]),
+                         "depth 0.0215 = half_thickness + 1.75 cell (default",
+                         "walls discrete (default: grains along every wall"]),
     "oracle_depth_refine_1": ("pin band hybrid", "pin band hybrid oracle distance refine 1 distribution pdd "
                               "seed 15485867", ["depth 0.019 = half_thickness + 1.5 cell (default"]),
     "oracle_depth_given": ("pin band hybrid", "pin band hybrid oracle distance depth 3d distribution pdd "

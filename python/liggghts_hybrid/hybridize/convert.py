@@ -393,15 +393,15 @@ class Converter:
         return f" every 1000 distribution {dist.arg(1)} seed {ENRICH_SEED}"
 
     def coupler_lines(self) -> list[str]:
-        # Lengths are the coupler's own defaults, in mean grain diameters d that it takes from the
-        # distribution (or the grains present) and prints at its definition: one rule, in one place.
+        # Lengths and walls are the coupler's own defaults (d from the distribution or the grains present),
+        # printed at its definition: one rule, in one place.
         lines = ["# ---------------------------------------------------------------- hybridize: the coupling\n"]
         lines += self.material_lines(list(self.templates().values())[0])
         n, point = self.ntypes, 2 * self.ntypes + 1
         twins = " ".join(f"twin {t} {t + n}" for t in self.grains)
         pins = "".join(f" pin {region} {label}" for region, label in self.opt.pins)
         lines.append(f"fix {COUPLING_ID} all hybrid/coupling material {self.material_id} ppc 2 point_type {point} "
-                     f"{twins} &\n    oracle distance walls discrete{pins}{self.enrichment_keywords()}\n")
+                     f"{twins} &\n    oracle distance{pins}{self.enrichment_keywords()}\n")
         return lines
 
     def material_lines(self, tpl: Command) -> list[str]:
