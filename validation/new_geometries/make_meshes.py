@@ -8,8 +8,8 @@ hopper: DIR/hopper_walls.stl, the two inclined walls of a wedge hopper whose slo
   centred on x = 0) runs along y over the whole --thickness, walls at --angle degrees from the
   vertical, from z = 0 to --height; DIR/hopper_outlet_plane.stl, a horizontal plane one slot width
   below the slot where the discharge is counted.
-silo: DIR/silo_bottom.stl, the floor z = 0 of a box silo (x in +-lx/2, y in +-ly/2) with a square
-  orifice of side --orifice centred at (--offset, 0); DIR/silo_outlet_plane.stl, a horizontal plane
+silo: DIR/NAME_bottom.stl (NAME from --name, default silo), the floor z = 0 of a box silo (x in +-lx/2, y in +-ly/2) with a square
+  orifice of side --orifice centred at (--offset, 0); DIR/NAME_outlet_plane.stl, a horizontal plane
   one orifice side below the floor.
 Normals point into the granular material (up for floors, -z for the counting planes, which is
 the side fix massflow/mesh's vec_side 0 0 -1 names). Standard library only.
@@ -80,9 +80,9 @@ def silo(args):
     tris += horizontal_rect(xo1, hx, -hy, hy, 0.0, up)         # right of it
     tris += horizontal_rect(xo0, xo1, -hy, -ho, 0.0, up)       # in front of it
     tris += horizontal_rect(xo0, xo1, ho, hy, 0.0, up)         # behind it
-    write_stl(os.path.join(args.outdir, "silo_bottom.stl"), "silo_bottom", tris)
+    write_stl(os.path.join(args.outdir, f"{args.name}_bottom.stl"), f"{args.name}_bottom", tris)
     plane = horizontal_rect(-hx, hx, -hy, hy, -args.orifice, (0.0, 0.0, -1.0))
-    write_stl(os.path.join(args.outdir, "silo_outlet_plane.stl"), "silo_outlet_plane", plane)
+    write_stl(os.path.join(args.outdir, f"{args.name}_outlet_plane.stl"), f"{args.name}_outlet_plane", plane)
 
 
 def main():
@@ -98,6 +98,7 @@ def main():
     s.add_argument("--ly", type=float, required=True)
     s.add_argument("--orifice", type=float, required=True, help="side of the square orifice")
     s.add_argument("--offset", type=float, required=True, help="x of the orifice's centre")
+    s.add_argument("--name", default="silo", help="file names NAME_bottom.stl, NAME_outlet_plane.stl")
     for p in (h, s):
         p.add_argument("--outdir", default=".")
     args = parser.parse_args()

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Plain DEM against its hybridized deck on two geometries not in input_scripts/ (issue 29).
 
-For each geometry (hopper.in, silo.in beside this script) and each insertion seed:
+For each geometry (hopper.in, silo.in, cylinder.in beside this script) and each insertion seed:
   1. the plain deck runs on stock liggghts;
   2. tools/hybridize turns it into a hybrid deck (no edits afterwards; the coupler is defined before
      the run that holds the settled bed with the outlet closed, so that the bed is converted at rest);
@@ -13,7 +13,7 @@ The coupler's first conversion line gives the material points it made; the first
 it gives the hybrid grains (twin types) and points then, and the frame nearest the opening the
 points left when the outlet opens.
 
-    validation/new_geometries/run_compare.py [--geometries hopper silo] [--seeds 32452843 15485863]
+    validation/new_geometries/run_compare.py [--geometries hopper silo cylinder] [--seeds 32452843 15485863]
         [--workdir results/new_geometries] [--material FILE] [--reuse] [--var NAME VALUE]...
         [--pin REGION=LABEL --tag _TAG]
 
@@ -43,6 +43,8 @@ GEOMETRIES = {
                "at_run": 3},
     "silo": {"mesh": ["silo", "--lx", "0.072", "--ly", "0.054", "--orifice", "0.021", "--offset", "0.015"],
              "at_run": 2},
+    "cylinder": {"mesh": ["silo", "--lx", "0.1", "--ly", "0.1", "--orifice", "0.021", "--offset", "0",
+                          "--name", "cylinder"], "at_run": 2},
 }
 CONVERSION = re.compile(r"hybrid/coupling: step (\d+): (\d+) grains homogenized into (\d+) new material points; "
                         r"(\d+) points enriched into (\d+) new grains")
