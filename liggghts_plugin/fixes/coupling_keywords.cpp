@@ -298,16 +298,13 @@ void Parser::fit_cell_to_periodic_axes() {
   report(line.str());
 }
 
-// A cell is discrete when all its level-set nodes lie within L - delta of a surface. The first whole cell
-// beside a surface starts up to one cell from it and its farthest node lies (2r - 1)/(2r) of a cell further,
-// so L - delta >= (1 + (2r - 1)/(2r)) h keeps a whole discrete layer under every surface and wall (over an
-// outlet too) whatever the grid's alignment; at the default cell of 4d that is depth 8d.
+// The depth that keeps a whole discrete cell layer under every surface and wall (over an outlet too):
+// 8d at the default cell of 4d and refine 2 (mpm::depth_for_a_discrete_layer says why).
 void Parser::derive_depth() {
   mpm::OracleParams &o = k_.oracle;
-  const double r = o.refine, cells = 1.0 + (2.0 * r - 1.0) / (2.0 * r);
-  o.depth = o.half_thickness + cells * k_.solver.h;
+  o.depth = mpm::depth_for_a_discrete_layer(k_.solver.h, o.refine, o.half_thickness);
   std::ostringstream line;
-  line << "depth " << o.depth << " = half_thickness + " << cells
+  line << "depth " << o.depth << " = half_thickness + " << (o.depth - o.half_thickness) / k_.solver.h
        << " cell (default: a whole discrete cell layer under every surface, at any grid alignment)";
   report(line.str());
 }

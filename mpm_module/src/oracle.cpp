@@ -84,6 +84,11 @@ int half_window(const OracleParams &p, double hl) {
 }
 }  // namespace
 
+double depth_for_a_discrete_layer(double h, int refine, double half_thickness) {
+  const double r = refine;
+  return half_thickness + (1.0 + (2.0 * r - 1.0) / (2.0 * r)) * h;
+}
+
 ZoneOracle::ZoneOracle(const OracleParams &params, const Decomposition &dec)
     : params_(params),
       dec_(dec),

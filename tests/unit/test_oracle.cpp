@@ -182,6 +182,32 @@ TEST(ZoneOracle, DistanceLabelsGetAHybridRimToo) {
     }
 }
 
+// At the default depth every face of a slab keeps a cell wholly inside the material that is discrete,
+// wherever the face lies against the grid (the old default, L - delta = 0.75 h, left none at some offsets).
+TEST(ZoneOracle, DefaultDepthKeepsAWholeDiscreteCellUnderEveryFace) {
+  const double delta = 0.25 * kHl;
+  const double L = mpm::depth_for_a_discrete_layer(kH, 2, delta);
+  EXPECT_DOUBLE_EQ(L, delta + 1.75 * kH);
+  for (int k = 0; k < 4; ++k) {
+    const double z0 = 0.05 + 0.25 * k * kH, z1 = z0 + 0.2;  // the slab's faces
+    Elements e;
+    for (double a = 0.5 * kD; a < 0.16; a += kD)
+      for (double b = 0.5 * kD; b < 0.16; b += kD)
+        for (double c = z0 + 0.5 * kD; c < z1; c += kD) e.grain(a, b, c);
+    mpm::ZoneOracle oracle(params(L, delta), column_box());
+    auto in = e.input();
+    oracle.update(in);
+    bool bottom = false, top = false;
+    for (int c = 0; c < 10; ++c) {
+      const double lo = c * kH, hi = lo + kH, x[3] = {0.02, 0.02, lo + 0.5 * kH};
+      if (lo < z0 || hi > z1 || label_at(oracle, x) != mpm::Zone::discrete) continue;
+      bottom |= lo - z0 < kH;
+      top |= z1 - hi < kH;
+    }
+    EXPECT_TRUE(bottom && top) << "faces at " << z0 << " and " << z1;
+  }
+}
+
 TEST(ZoneOracle, NoCellGoesStraightBetweenDiscreteAndContinuum) {
   const double L = 0.08, delta = 0.02;
   mpm::ZoneOracle oracle(params(L, delta), column_box());

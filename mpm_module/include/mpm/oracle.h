@@ -28,7 +28,8 @@
 /// discrete only after N updates in a row above the threshold: a band persists, a slip does not.
 /// Rim: every cell that would be continuum next to a discrete cell (26 neighbours) is then hybrid, from
 /// either oracle: a flagged cell is not graded, nor are the distance's labels where the band 2 delta is
-/// no wider than the level-set spacing, and grains must meet the continuum through coupled twins. Why this form: normalized by the local rate (method.md's first suggestion) or by any peak
+/// no wider than the level-set spacing, and grains must meet the continuum through coupled twins.
+/// Why oracle 2's form: normalized by the local rate (method.md's first suggestion) or by any peak
 /// within a fixed reach, the number does not decay in a band's exponential tails, where gdot and its
 /// Laplacian fall together (for v ~ tanh(z/b) the ratio tends to 4 (ell/b)^2), so whole flows would be
 /// flagged. By the mean rate it is the same for any shear
@@ -69,6 +70,12 @@ struct OracleParams {
   bool walls_discrete = false;   ///< grains along walls (else the continuum meets the walls)
   void validate() const;         ///< throws ParameterError naming the parameter
 };
+
+/// The least coupling depth L that keeps a whole layer of discrete cells under every surface whatever the
+/// grid's alignment: the first whole cell beside a surface starts up to one cell h from it and its
+/// farthest level-set node lies (2 refine - 1)/(2 refine) of a cell further, so L - delta must reach
+/// (1 + (2 refine - 1)/(2 refine)) h.
+double depth_for_a_discrete_layer(double h, int refine, double half_thickness);
 
 /// What the oracle reads: grains (centre, velocity, mass in the discrete system, volume of the grain)
 /// and material points (centre, velocity, mass).
