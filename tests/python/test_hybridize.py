@@ -263,7 +263,7 @@ def test_hybridized_deck_runs_under_the_hybrid_binary(tmp_path):
     """The how-to's column settles as plain DEM, then the coupler converts the bed's interior: exit 0."""
     res = hybridize([str(DECKS / "hybridize_box.in"), "-o", "hybrid.in"], tmp_path)
     assert res.returncode == 0, res.stderr
-    out = run(HYBRID, ["-in", "hybrid.in", "-log", "none", "-var", "nhold", "300"], 1, tmp_path, timeout=170)
+    out = run(HYBRID, ["-in", "hybrid.in", "-log", "none", "-var", "nhold", "1000"], 1, tmp_path, timeout=170)
     assert out.returncode == 0, out.stdout[-3000:]
     assert "ERROR" not in out.stdout
     converted = re.search(r"hybridize_coupling hybrid/coupling: step 20001: (\d+) grains homogenized into (\d+) new "
@@ -271,10 +271,14 @@ def test_hybridized_deck_runs_under_the_hybrid_binary(tmp_path):
     assert converted and int(converted.group(1)) > 0 and int(converted.group(2)) > 0, out.stdout[-3000:]
     grains, points = int(converted.group(1)), int(converted.group(2))
     rows = log_rows(out)
-    assert rows[-1]["Step"] == 20300
+    assert rows[-1]["Step"] == 21000
     after = {r["Atoms"] for r in rows if r["Step"] > 20001}
     # grains of continuum cells leave, those of hybrid cells stay as twins; nothing is lost after it
     assert len(after) == 1 and 3000 - grains + points <= after.pop() < 3000 + points
+    # the bed rests: its centre of mass moved 0.06 mm over these 0.02 s; a continuum meeting the grains
+    # uncoupled fell through them at about g (2 mm in 0.02 s)
+    zcm = {r["Step"]: r["zcm"] for r in rows}
+    assert abs(zcm[21000] - zcm[20000]) < 5e-4, (zcm[20000], zcm[21000])
 
 
 def test_deck_exclusions_are_twinned(tmp_path):
